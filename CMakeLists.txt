@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.20)
+project(geotrace VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GEOTRACE_WERROR "Treat warnings in geotrace's own code as errors" OFF)
+option(GEOTRACE_BUILD_TESTS "Build the doctest suite" ON)
+option(GEOTRACE_BUILD_BENCH "Build the benchmark programs" ON)
+set(GEOTRACE_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined or thread")
+
+find_package(TBB REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+# Warnings for our own targets only (third-party headers are included as SYSTEM by their packages).
+add_library(geotrace_warnings INTERFACE)
+target_compile_options(geotrace_warnings INTERFACE -Wall -Wextra -Wshadow -pedantic
+                       $<$<BOOL:${GEOTRACE_WERROR}>:-Werror>)
+if(GEOTRACE_SANITIZE)
+  target_compile_options(geotrace_warnings INTERFACE -fsanitize=${GEOTRACE_SANITIZE} -fno-omit-frame-pointer)
+  target_link_options(geotrace_warnings INTERFACE -fsanitize=${GEOTRACE_SANITIZE})
+endif()
+
+# Where tests and benchmarks find the shared data (../shared/data/meshes beside the checkout).
+set(GEOTRACE_SHARED_MESHES "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data/meshes" CACHE PATH
+    "Folder of the shared test meshes")
+
+add_subdirectory(mesh)
+add_subdirectory(accel)
+add_subdirectory(engine)
+if(GEOTRACE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GEOTRACE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

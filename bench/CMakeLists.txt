@@ -1,0 +1,1 @@
+# Benchmark programs arrive with the tracer; see bench/README.md.

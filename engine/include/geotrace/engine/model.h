@@ -1,0 +1,34 @@
+// A loaded mesh with everything later stages read: the half-edge mesh, what building it
+// reported, and the per-corner normals.
+#pragma once
+
+#include <string>
+
+#include "geotrace/mesh/build.h"
+#include "geotrace/mesh/normals.h"
+#include "geotrace/mesh/soup.h"
+
+namespace geotrace {
+
+struct LoadOptions {
+  NormalSource normals = NormalSource::automatic;
+  bool normalize = false;          // map into [-1,1]^3 (longest bbox side 2, centred)
+  bool split_nonmanifold = false;  // split non-manifold vertices instead of rejecting them
+};
+
+struct Model {
+  std::string path;
+  HalfedgeMesh mesh;
+  BuildReport report;
+  CornerNormals normals;
+  bool file_has_normals = false;  // every face corner had a normal in the file
+  double scale = 1.0;             // applied by LoadOptions::normalize
+};
+
+// Reads, validates, optionally normalises, builds and computes normals. Throws InputError or
+// TopologyError with a one-line message.
+Model load_model(const std::string& path, const LoadOptions& options = {});
+// The same from a soup already in memory (its `source` names it in messages).
+Model make_model(TriangleSoup soup, const LoadOptions& options = {});
+
+}  // namespace geotrace

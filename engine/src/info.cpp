@@ -1,0 +1,104 @@
+#include "geotrace/engine/info.h"
+
+#include <sstream>
+
+#include "geotrace/mesh/stats.h"
+
+namespace geotrace {
+
+namespace {
+
+nlohmann::json to_json(const Vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); }
+
+const char* normal_source_name(NormalSource s) {
+  switch (s) {
+    case NormalSource::file: return "file";
+    case NormalSource::voronoi: return "voronoi";
+    case NormalSource::automatic: break;
+  }
+  return "auto";
+}
+
+}  // namespace
+
+nlohmann::json info_json(const Model& model) {
+  const MeshStats s = compute_stats(model.mesh);
+  nlohmann::json components = nlohmann::json::array();
+  for (const ComponentStats& c : s.components) {
+    components.push_back({{"vertices", c.vertices},
+                          {"edges", c.edges},
+                          {"faces", c.faces},
+                          {"boundary_loops", c.boundary_loops},
+                          {"euler_characteristic", c.euler_characteristic},
+                          {"orientable", c.orientable},
+                          {"closed", c.closed},
+                          {"genus", c.genus ? nlohmann::json(*c.genus) : nlohmann::json(nullptr)}});
+  }
+  return {
+      {"file", model.path},
+      {"vertices", s.vertices},
+      {"referenced_vertices", s.referenced_vertices},
+      {"unreferenced_vertices", model.report.unreferenced_vertices},
+      {"faces", s.faces},
+      {"edges", s.edges},
+      {"boundary_edges", s.boundary_edges},
+      {"components", s.components.size()},
+      {"boundary_loops", s.boundary_loops},
+      {"euler_characteristic", s.euler_characteristic},
+      {"orientable", s.orientable},
+      {"manifold", model.report.vertices_split == 0},
+      {"vertices_split", model.report.vertices_split},
+      {"faces_flipped", model.report.faces_flipped},
+      {"twisted_edges", s.twisted_edges},
+      {"mean_edge_length", s.mean_edge_length},
+      {"bbox_min", to_json(s.bbox_min)},
+      {"bbox_max", to_json(s.bbox_max)},
+      {"scale", model.scale},
+      {"normals", normal_source_name(model.normals.source)},
+      {"file_has_normals", model.file_has_normals},
+      {"normal_fallback_corners", model.normals.fallback_corners},
+      {"component_details", components},
+  };
+}
+
+std::string info_text(const Model& model) {
+  const MeshStats s = compute_stats(model.mesh);
+  std::ostringstream o;
+  o.precision(9);
+  auto row = [&o](const char* key) -> std::ostream& {
+    o << key;
+    for (std::size_t n = std::char_traits<char>::length(key); n < 22; ++n) o << ' ';
+    return o;
+  };
+  row("file") << model.path << "\n";
+  row("vertices") << s.vertices << " (" << model.report.unreferenced_vertices << " unreferenced)\n";
+  row("faces") << s.faces << "\n";
+  row("edges") << s.edges << " (" << s.boundary_edges << " on the boundary, " << s.twisted_edges << " twisted)\n";
+  row("components") << s.components.size() << "\n";
+  row("boundary loops") << s.boundary_loops << "\n";
+  row("euler characteristic") << s.euler_characteristic << "\n";
+  for (std::size_t c = 0; c < s.components.size(); ++c) {
+    const ComponentStats& cs = s.components[c];
+    o << "  component " << c << ": " << cs.faces << " faces, chi " << cs.euler_characteristic << ", "
+      << (cs.orientable ? "orientable" : "non-orientable") << ", ";
+    if (cs.closed)
+      o << "closed, " << (cs.orientable ? "genus " : "non-orientable genus ") << *cs.genus << "\n";
+    else
+      o << cs.boundary_loops << " boundary loop" << (cs.boundary_loops == 1 ? "" : "s") << "\n";
+  }
+  row("orientable") << (s.orientable ? "yes" : "no") << "\n";
+  row("manifold") << (model.report.vertices_split == 0 ? "yes" : "no") ;
+  if (model.report.vertices_split > 0) o << " (" << model.report.vertices_split << " vertex copies split off)";
+  o << "\n";
+  row("faces flipped") << model.report.faces_flipped << "\n";
+  row("normals") << normal_source_name(model.normals.source);
+  if (model.normals.fallback_corners > 0) o << " (" << model.normals.fallback_corners << " corners use the face normal)";
+  o << "\n";
+  row("mean edge length") << s.mean_edge_length << "\n";
+  row("bbox min") << s.bbox_min.x << " " << s.bbox_min.y << " " << s.bbox_min.z << "\n";
+  row("bbox max") << s.bbox_max.x << " " << s.bbox_max.y << " " << s.bbox_max.z << "\n";
+  if (model.scale != 1.0) row("normalized, scale") << model.scale << "\n";
+  return o.str();
+}
+
+}  // namespace geotrace

@@ -1,0 +1,28 @@
+#include "geotrace/engine/model.h"
+
+#include <algorithm>
+
+#include "geotrace/mesh/io.h"
+#include "geotrace/mesh/stats.h"
+
+namespace geotrace {
+
+Model make_model(TriangleSoup soup, const LoadOptions& options) {
+  validate_soup(soup);
+  Model model;
+  model.path = soup.source;
+  if (options.normalize) model.scale = normalize_to_cube(soup);
+  BuiltMesh built = build_halfedge_mesh(soup, BuildOptions{.split_nonmanifold_vertices = options.split_nonmanifold});
+  built.mesh.validate();
+  model.mesh = std::move(built.mesh);
+  model.report = std::move(built.report);
+  model.file_has_normals = !soup.corner_normals.empty() &&
+                           std::all_of(soup.corner_normals.begin(), soup.corner_normals.end(),
+                                       [](const Vec3& n) { return norm2(n) > 0.0; });
+  model.normals = compute_corner_normals(model.mesh, soup.corner_normals, options.normals, soup.source);
+  return model;
+}
+
+Model load_model(const std::string& path, const LoadOptions& options) { return make_model(read_mesh(path), options); }
+
+}  // namespace geotrace

@@ -1,0 +1,19 @@
+add_library(geotrace_mesh
+  src/soup.cpp
+  src/io.cpp
+  src/io_obj.cpp
+  src/io_ply.cpp
+  src/io_off.cpp
+  src/halfedge_mesh.cpp
+  src/build.cpp
+  src/normals.cpp
+  src/stats.cpp
+  src/generators.cpp
+)
+add_library(geotrace::mesh ALIAS geotrace_mesh)
+target_include_directories(geotrace_mesh PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(geotrace_mesh
+  PUBLIC TBB::tbb
+  PRIVATE tinyobjloader::tinyobjloader_double geotrace_warnings)
+set_target_properties(geotrace_mesh PROPERTIES POSITION_INDEPENDENT_CODE ON)

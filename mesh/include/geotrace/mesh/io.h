@@ -1,0 +1,22 @@
+// Mesh file readers. Each returns a TriangleSoup or throws InputError with a one-line message
+// naming the file and, where known, the line.
+#pragma once
+
+#include <string>
+
+#include "geotrace/mesh/soup.h"
+
+namespace geotrace {
+
+// Wavefront OBJ through tinyobjloader: positions, optional per-corner `vn`, polygons.
+TriangleSoup read_obj(const std::string& path);
+// Stanford PLY: ascii, binary_little_endian and binary_big_endian; vertex x,y,z (+ nx,ny,nz),
+// face vertex_indices (or vertex_index); every other element and property is skipped.
+TriangleSoup read_ply(const std::string& path);
+// Object File Format: OFF / NOFF / COFF / CNOFF headers, '#' comments, polygons.
+TriangleSoup read_off(const std::string& path);
+
+// Picks the reader by file extension (.obj, .ply, .off; case-insensitive), validates the soup.
+TriangleSoup read_mesh(const std::string& path);
+
+}  // namespace geotrace

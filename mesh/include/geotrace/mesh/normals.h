@@ -1,0 +1,46 @@
+// Per-corner vertex normals: mixed-Voronoi-area weighted (Meyer, Desbrun, Schroeder, Barr 2003)
+// or the file's, oriented per face corner so that they also make sense on non-orientable meshes.
+#pragma once
+
+#include <cstddef>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "geotrace/mesh/halfedge_mesh.h"
+
+namespace geotrace {
+
+enum class NormalSource {
+  automatic,  // the file's normals when every face corner has one, else voronoi
+  file,       // the file's normals; an error if any corner lacks one
+  voronoi,    // mixed-Voronoi-area weighted average of the face normals
+};
+
+// Parses "auto", "file" or "voronoi"; throws InputError otherwise.
+NormalSource parse_normal_source(const std::string& name);
+
+struct CornerNormals {
+  // Unit normals, three per face in the face's input corner order, each oriented to agree with
+  // its face's own half-edge winding. All corners of one vertex carry the same normal up to the
+  // sign of their face relative to the vertex fan, so the result never depends on the sign of
+  // a file normal or on which way a face of a non-orientable surface winds.
+  std::vector<Vec3> normals;
+  NormalSource source = NormalSource::voronoi;  // what was used: file or voronoi
+  // Corners whose vertex normal was degenerate (the fan's weighted normals cancel); they carry
+  // their face normal instead.
+  std::size_t fallback_corners = 0;
+
+  const Vec3& at(Face f, int corner) const noexcept { return normals[3 * f.idx() + corner]; }
+};
+
+// The mixed Voronoi area of each face corner (three per face, input corner order). The areas
+// of a face sum to its area.
+std::vector<double> mixed_voronoi_corner_areas(const HalfedgeMesh& mesh);
+
+// `file_normals` holds the file's normal of every face corner (empty if it has none; a zero
+// vector where a corner has none). `source_name` names the file in error messages.
+CornerNormals compute_corner_normals(const HalfedgeMesh& mesh, std::span<const Vec3> file_normals,
+                                     NormalSource source, const std::string& source_name);
+
+}  // namespace geotrace

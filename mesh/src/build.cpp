@@ -1,0 +1,300 @@
+#include "geotrace/mesh/build.h"
+
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <limits>
+#include <numeric>
+#include <sstream>
+#include <string>
+
+#include "geotrace/mesh/errors.h"
+
+namespace geotrace {
+
+namespace {
+
+constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
+
+std::string describe_vertex(std::uint32_t v, const Vec3& p) {
+  std::ostringstream s;
+  s.precision(9);
+  s << "vertex " << v << " (" << p.x << ", " << p.y << ", " << p.z << ")";
+  return s.str();
+}
+
+// Disjoint sets over face corners; the root of a set is its smallest member (deterministic).
+class DisjointSets {
+ public:
+  explicit DisjointSets(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0u); }
+  std::uint32_t find(std::uint32_t a) {
+    while (parent_[a] != a) a = parent_[a] = parent_[parent_[a]];
+    return a;
+  }
+  void unite(std::uint32_t a, std::uint32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+  }
+
+ private:
+  std::vector<std::uint32_t> parent_;
+};
+
+// The edges of a triangle list: the one or two face sides (3 * face + corner, the side running
+// from corner to corner + 1 in input order) of each undirected vertex pair.
+struct EdgeSides {
+  std::vector<std::uint32_t> first, second;  // second == none on a boundary edge
+  std::vector<std::uint32_t> side_edge;      // per side
+};
+
+EdgeSides pair_sides(const std::vector<std::array<std::uint32_t, 3>>& tri, const std::vector<Vec3>& pos,
+                     const std::string& source) {
+  const std::size_t sides = 3 * tri.size();
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(sides);
+  for (std::size_t s = 0; s < sides; ++s) {
+    const std::uint64_t a = tri[s / 3][s % 3], b = tri[s / 3][(s + 1) % 3];
+    keyed[s] = {(std::min(a, b) << 32) | std::max(a, b), std::uint32_t(s)};
+  }
+  tbb::parallel_sort(keyed.begin(), keyed.end());
+  EdgeSides edges;
+  edges.side_edge.assign(sides, none);
+  for (std::size_t i = 0; i < sides;) {
+    std::size_t j = i + 1;
+    while (j < sides && keyed[j].first == keyed[i].first) ++j;
+    if (j - i > 2) {
+      const auto a = std::uint32_t(keyed[i].first >> 32), b = std::uint32_t(keyed[i].first & 0xffffffffu);
+      std::string faces;
+      for (std::size_t k = i; k < j && k < i + 6; ++k) faces += (k > i ? ", " : "") + std::to_string(keyed[k].second / 3);
+      if (j - i > 6) faces += ", ...";
+      throw TopologyError(source + ": non-manifold edge between " + describe_vertex(a, pos[a]) + " and " +
+                          describe_vertex(b, pos[b]) + ": shared by " + std::to_string(j - i) +
+                          " faces (" + faces + ")");
+    }
+    const auto e = std::uint32_t(edges.first.size());
+    edges.first.push_back(keyed[i].second);
+    edges.second.push_back(j - i == 2 ? keyed[i + 1].second : none);
+    for (std::size_t k = i; k < j; ++k) edges.side_edge[keyed[k].second] = e;
+    i = j;
+  }
+  return edges;
+}
+
+int corner_of(const std::array<std::uint32_t, 3>& t, std::uint32_t v) { return t[0] == v ? 0 : (t[1] == v ? 1 : 2); }
+
+}  // namespace
+
+class HalfedgeMeshBuilder {
+ public:
+  static BuiltMesh build(const TriangleSoup& soup, const BuildOptions& options);
+};
+
+BuiltMesh HalfedgeMeshBuilder::build(const TriangleSoup& soup, const BuildOptions& options) {
+  const std::size_t nf = soup.triangles.size();
+  std::vector<std::array<std::uint32_t, 3>> tri = soup.triangles;
+  std::vector<Vec3> pos = soup.positions;
+  BuiltMesh out;
+  BuildReport& report = out.report;
+  report.source_vertex.resize(pos.size());
+  std::iota(report.source_vertex.begin(), report.source_vertex.end(), 0u);
+
+  EdgeSides edges = pair_sides(tri, pos, soup.source);
+
+  // Vertex fans: corners of one vertex are in the same fan when their faces share an edge at
+  // that vertex. More than one fan at a vertex makes it non-manifold.
+  {
+    DisjointSets fans(3 * nf);
+    for (std::size_t e = 0; e < edges.first.size(); ++e) {
+      if (edges.second[e] == none) continue;
+      const std::uint32_t s0 = edges.first[e], s1 = edges.second[e];
+      const std::uint32_t f = s0 / 3, g = s1 / 3;
+      for (std::uint32_t v : {tri[f][s0 % 3], tri[f][(s0 + 1) % 3]})
+        fans.unite(3 * f + corner_of(tri[f], v), 3 * g + corner_of(tri[g], v));
+    }
+    std::vector<std::uint32_t> fan_vertex(3 * nf, none);  // per root corner: the vertex id its fan gets
+    std::vector<std::uint8_t> has_fan(pos.size(), 0);
+    std::vector<std::uint32_t> split_corners;
+    for (std::uint32_t c = 0; c < 3 * nf; ++c) {
+      const std::uint32_t v = tri[c / 3][c % 3], root = fans.find(c);
+      if (fan_vertex[root] != none) {
+        tri[c / 3][c % 3] = fan_vertex[root];
+        continue;
+      }
+      if (!has_fan[v]) {
+        has_fan[v] = 1;
+        fan_vertex[root] = v;
+        continue;
+      }
+      if (!options.split_nonmanifold_vertices) {
+        std::vector<std::uint32_t> roots;
+        for (std::uint32_t k = 0; k < 3 * nf; ++k)
+          if (soup.triangles[k / 3][k % 3] == v) roots.push_back(fans.find(k));
+        std::sort(roots.begin(), roots.end());
+        const auto count = std::unique(roots.begin(), roots.end()) - roots.begin();
+        throw TopologyError(soup.source + ": non-manifold " + describe_vertex(v, pos[v]) + ": its faces form " +
+                            std::to_string(count) + " separate fans (split them with --split-nonmanifold)");
+      }
+      fan_vertex[root] = std::uint32_t(pos.size());
+      report.source_vertex.push_back(report.source_vertex[v]);
+      pos.push_back(pos[v]);
+      tri[c / 3][c % 3] = fan_vertex[root];
+      ++report.vertices_split;
+    }
+    if (report.vertices_split > 0) edges = pair_sides(tri, pos, soup.source);
+  }
+
+  const std::size_t ne = edges.first.size();
+  auto other_side = [&](std::uint32_t s) {
+    const std::uint32_t e = edges.side_edge[s];
+    return edges.first[e] == s ? edges.second[e] : edges.first[e];
+  };
+
+  // Orientation and components: breadth-first from the lowest unvisited face.
+  std::vector<std::uint8_t> flip(nf, 0);
+  std::vector<std::uint32_t> comp(nf, none);
+  std::vector<std::uint8_t> comp_orientable;
+  {
+    std::vector<std::uint32_t> queue;
+    queue.reserve(nf);
+    for (std::uint32_t seed = 0; seed < nf; ++seed) {
+      if (comp[seed] != none) continue;
+      const auto c = std::uint32_t(comp_orientable.size());
+      comp_orientable.push_back(1);
+      queue.clear();
+      queue.push_back(seed);
+      comp[seed] = c;
+      std::size_t flipped = 0;
+      for (std::size_t q = 0; q < queue.size(); ++q) {
+        const std::uint32_t f = queue[q];
+        for (std::uint32_t i = 0; i < 3; ++i) {
+          const std::uint32_t s = 3 * f + i, t = other_side(s);
+          if (t == none) continue;
+          const std::uint32_t g = t / 3;
+          const bool same_direction = tri[f][i] == tri[g][t % 3];
+          const std::uint8_t want = flip[f] ^ std::uint8_t(same_direction);
+          if (comp[g] == none) {
+            comp[g] = c;
+            flip[g] = want;
+            flipped += want;
+            queue.push_back(g);
+          } else if (flip[g] != want) {
+            comp_orientable[c] = 0;
+          }
+        }
+      }
+      if (2 * flipped > queue.size()) {
+        for (std::uint32_t f : queue) flip[f] ^= 1;
+        flipped = queue.size() - flipped;
+      }
+      report.faces_flipped += flipped;
+    }
+  }
+
+  HalfedgeMesh& m = out.mesh;
+  const std::size_t nh = 2 * ne;
+  m.positions_ = std::move(pos);
+  const std::size_t nv = m.positions_.size();
+  m.next_.assign(nh, Halfedge());
+  m.prev_.assign(nh, Halfedge());
+  m.tail_.assign(nh, Vertex());
+  m.face_.assign(nh, Face());
+  m.twisted_.assign(ne, 0);
+  m.face_corners_.resize(nf);
+  m.face_flipped_ = flip;
+  m.face_component_ = comp;
+  m.component_orientable_ = comp_orientable;
+  m.face_halfedge_.assign(nf, Halfedge());
+
+  std::vector<std::uint32_t> side_halfedge(3 * nf);
+  for (std::uint32_t e = 0; e < ne; ++e) {
+    side_halfedge[edges.first[e]] = 2 * e;
+    if (edges.second[e] != none) side_halfedge[edges.second[e]] = 2 * e + 1;
+  }
+  for (std::uint32_t f = 0; f < nf; ++f) {
+    m.face_corners_[f] = {Vertex(tri[f][0]), Vertex(tri[f][1]), Vertex(tri[f][2])};
+    for (std::uint32_t i = 0; i < 3; ++i) {
+      const Halfedge h(side_halfedge[3 * f + i]);
+      // A flipped face runs each side backwards, and its cycle visits the sides in reverse.
+      m.tail_[h.idx()] = Vertex(flip[f] ? tri[f][(i + 1) % 3] : tri[f][i]);
+      m.face_[h.idx()] = Face(f);
+      const Halfedge n(side_halfedge[3 * f + (flip[f] ? (i + 2) % 3 : (i + 1) % 3)]);
+      m.next_[h.idx()] = n;
+      m.prev_[n.idx()] = h;
+    }
+    m.face_halfedge_[f] = Halfedge(side_halfedge[3 * f + (flip[f] ? 2 : 0)]);
+  }
+
+  // Boundary loops: walk each loop as an undirected cycle (a manifold boundary vertex has
+  // exactly two boundary edges) and direct its exterior halfedges along the walk.
+  std::vector<std::array<std::uint32_t, 2>> vertex_boundary_edges(nv, {none, none});
+  for (std::uint32_t e = 0; e < ne; ++e) {
+    if (edges.second[e] != none) continue;
+    const Halfedge h(2 * e);
+    for (Vertex v : {m.tail(h), m.tip(h)}) {
+      auto& slot = vertex_boundary_edges[v.idx()];
+      if (slot[0] == none)
+        slot[0] = e;
+      else if (slot[1] == none)
+        slot[1] = e;
+      else
+        throw TopologyError(soup.source + ": non-manifold " + describe_vertex(v.idx(), m.positions_[v.idx()]) +
+                            ": more than two boundary edges meet there");
+    }
+  }
+  std::vector<std::uint8_t> visited(ne, 0);
+  for (std::uint32_t e0 = 0; e0 < ne; ++e0) {
+    if (edges.second[e0] != none || visited[e0]) continue;
+    const Face loop(std::uint32_t(nf + m.loop_halfedge_.size()));
+    const Halfedge first(2 * e0 + 1);
+    m.loop_halfedge_.push_back(first);
+    m.face_halfedge_.push_back(first);
+    m.tail_[first.idx()] = m.tip(Halfedge(2 * e0));
+    m.face_[first.idx()] = loop;
+    visited[e0] = 1;
+    Halfedge cur = first;
+    std::uint32_t at = m.tail(Halfedge(2 * e0)).idx();  // the tip of `cur`
+    for (;;) {
+      const auto& slot = vertex_boundary_edges[at];
+      const std::uint32_t e = slot[0] == m.edge(cur).idx() ? slot[1] : slot[0];
+      if (e == e0) {
+        m.next_[cur.idx()] = first;
+        m.prev_[first.idx()] = cur;
+        break;
+      }
+      const Halfedge x(2 * e + 1), inner(2 * e);
+      const Vertex ti = m.tail(inner), tp = m.tip(inner);
+      m.tail_[x.idx()] = Vertex(at);
+      m.face_[x.idx()] = loop;
+      m.next_[cur.idx()] = x;
+      m.prev_[x.idx()] = cur;
+      visited[e] = 1;
+      at = (ti.idx() == at ? tp : ti).idx();
+      cur = x;
+    }
+  }
+  for (std::uint32_t e = 0; e < ne; ++e) {
+    m.twisted_[e] = m.tail_[2 * e] == m.tail_[2 * e + 1];
+    m.twisted_count_ += m.twisted_[e];
+  }
+
+  // Start darts: any outgoing halfedge inside; on the boundary the dart after the exterior one.
+  m.vertex_dart_.assign(nv, Dart{});
+  m.vertex_boundary_.assign(nv, 0);
+  for (std::uint32_t h = 0; h < nh; ++h) {
+    const Vertex v = m.tail_[h];
+    if (m.is_exterior(Halfedge(h))) {
+      m.vertex_boundary_[v.idx()] = 1;
+      m.vertex_dart_[v.idx()] = m.rotate(Dart{Halfedge(h), false});
+    } else if (!m.vertex_dart_[v.idx()].h.valid()) {
+      m.vertex_dart_[v.idx()] = Dart{Halfedge(h), false};
+    }
+  }
+  for (std::uint32_t v = 0; v < nv; ++v) report.unreferenced_vertices += !m.vertex_dart_[v].h.valid();
+  return out;
+}
+
+BuiltMesh build_halfedge_mesh(const TriangleSoup& soup, const BuildOptions& options) {
+  return HalfedgeMeshBuilder::build(soup, options);
+}
+
+}  // namespace geotrace

@@ -1,0 +1,118 @@
+#include "geotrace/mesh/normals.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+
+#include "geotrace/mesh/errors.h"
+
+namespace geotrace {
+
+NormalSource parse_normal_source(const std::string& name) {
+  if (name == "auto") return NormalSource::automatic;
+  if (name == "file") return NormalSource::file;
+  if (name == "voronoi") return NormalSource::voronoi;
+  throw InputError("unknown normal source '" + name + "' (expected auto, file or voronoi)");
+}
+
+std::vector<double> mixed_voronoi_corner_areas(const HalfedgeMesh& mesh) {
+  const std::size_t nf = mesh.face_count();
+  std::vector<double> areas(3 * nf);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t f = r.begin(); f != r.end(); ++f) {
+      const auto& c = mesh.corners(Face(std::uint32_t(f)));
+      const Vec3 x[3] = {mesh.position(c[0]), mesh.position(c[1]), mesh.position(c[2])};
+      const double area = 0.5 * norm(cross(x[1] - x[0], x[2] - x[0]));
+      int obtuse = -1;
+      double cot[3];
+      for (int i = 0; i < 3; ++i) {
+        const Vec3 e1 = x[(i + 1) % 3] - x[i], e2 = x[(i + 2) % 3] - x[i];
+        if (dot(e1, e2) < 0.0) obtuse = i;
+        cot[i] = dot(e1, e2) / norm(cross(e1, e2));
+      }
+      for (int i = 0; i < 3; ++i) {
+        double a;
+        if (obtuse < 0) {
+          const int j = (i + 1) % 3, k = (i + 2) % 3;
+          a = (norm2(x[i] - x[j]) * cot[k] + norm2(x[i] - x[k]) * cot[j]) / 8.0;
+        } else {
+          a = obtuse == i ? area / 2.0 : area / 4.0;
+        }
+        areas[3 * f + i] = a;
+      }
+    }
+  });
+  return areas;
+}
+
+namespace {
+
+bool all_corners_have_normals(std::span<const Vec3> file_normals, std::size_t corners) {
+  return file_normals.size() == corners &&
+         std::all_of(file_normals.begin(), file_normals.end(), [](const Vec3& n) { return norm2(n) > 0.0; });
+}
+
+}  // namespace
+
+CornerNormals compute_corner_normals(const HalfedgeMesh& mesh, std::span<const Vec3> file_normals,
+                                     NormalSource source, const std::string& source_name) {
+  const std::size_t nf = mesh.face_count();
+  CornerNormals out;
+  if (source == NormalSource::automatic)
+    source = all_corners_have_normals(file_normals, 3 * nf) ? NormalSource::file : NormalSource::voronoi;
+  if (source == NormalSource::file && !all_corners_have_normals(file_normals, 3 * nf)) {
+    if (file_normals.empty()) throw InputError(source_name + ": --normals file, but the file has no normals");
+    for (std::size_t c = 0; c < 3 * nf; ++c)
+      if (!(c < file_normals.size() && norm2(file_normals[c]) > 0.0))
+        throw InputError(source_name + ": --normals file, but face " + std::to_string(c / 3) + " corner " +
+                         std::to_string(c % 3) + " (vertex " +
+                         std::to_string(mesh.corners(Face(std::uint32_t(c / 3)))[c % 3].idx()) +
+                         ") has no normal in the file");
+  }
+  out.source = source;
+  out.normals.assign(3 * nf, Vec3{});
+  const std::vector<double> areas = mixed_voronoi_corner_areas(mesh);
+
+  // Per vertex, walk the fan: sigma = -1 for faces wound against the fan's start face. The
+  // fan's reference normal R (in the start face's sense) is the area-weighted sum of sigma * n_f.
+  std::vector<std::uint8_t> fallback(mesh.vertex_count(), 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.vertex_count()), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t vi = r.begin(); vi != r.end(); ++vi) {
+      const Vertex v{std::uint32_t(vi)};
+      Vec3 reference;
+      double area_sum = 0.0;
+      for (const Dart d : mesh.faces_around(v)) {
+        const Face f = mesh.face(d.h);
+        const double a = areas[3 * f.idx() + mesh.corner_index(d.h)];
+        reference += (d.flipped ? -a : a) * mesh.face_normal(f);
+        area_sum += a;
+      }
+      // Cancelling fans (|R| tiny against the fan's area) have no usable vertex normal.
+      const bool degenerate = !(norm(reference) > 1e-12 * area_sum);
+      fallback[vi] = degenerate && source == NormalSource::voronoi;
+      const Vec3 vertex_normal = normalize(reference);
+      for (const Dart d : mesh.faces_around(v)) {
+        const Face f = mesh.face(d.h);
+        const std::size_t c = 3 * f.idx() + mesh.corner_index(d.h);
+        const double sigma = d.flipped ? -1.0 : 1.0;
+        Vec3 n;
+        if (source == NormalSource::voronoi) {
+          n = degenerate ? mesh.face_normal(f) : sigma * vertex_normal;
+        } else {
+          n = normalize(file_normals[c]);
+          // Orient like the fan (like the face itself where the fan gives no direction).
+          const double agree = degenerate ? dot(n, mesh.face_normal(f)) : sigma * dot(n, reference);
+          if (agree < 0.0) n = -n;
+        }
+        out.normals[c] = n;
+      }
+    }
+  });
+  for (std::size_t v = 0; v < mesh.vertex_count(); ++v)
+    if (fallback[v])
+      for ([[maybe_unused]] const Dart d : mesh.faces_around(Vertex(std::uint32_t(v)))) ++out.fallback_corners;
+  return out;
+}
+
+}  // namespace geotrace

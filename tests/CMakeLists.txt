@@ -1,0 +1,21 @@
+find_package(doctest REQUIRED)
+include(doctest)
+
+add_executable(geotrace_tests
+  main.cpp
+  support.cpp
+  test_halfedge.cpp
+  test_io_obj.cpp
+  test_io_ply_off.cpp
+  test_normals.cpp
+  test_real_meshes.cpp
+  test_accel.cpp
+  test_cli.cpp
+)
+target_link_libraries(geotrace_tests PRIVATE geotrace_engine doctest::doctest geotrace_warnings)
+target_compile_definitions(geotrace_tests PRIVATE
+  GEOTRACE_SHARED_MESHES="${GEOTRACE_SHARED_MESHES}"
+  GEOTRACE_BINARY="$<TARGET_FILE:geotrace>")
+add_dependencies(geotrace_tests geotrace)
+doctest_discover_tests(geotrace_tests)
+
