@@ -34,7 +34,8 @@ struct MeshArguments {
   void add_to(CLI::App& app) {
     app.add_option("MESH", path, "Mesh file (.obj, .ply, .off)")->required();
     app.add_option("--normals", normals, "Vertex normals: auto (the file's when complete), file, voronoi")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->check(CLI::IsMember({"auto", "file", "voronoi"}));
     app.add_flag("--normalize", normalize, "Scale the mesh into [-1,1]^3 (longest side 2, centred)");
     app.add_flag("--split-nonmanifold", split_nonmanifold,
                  "Split non-manifold vertices into one copy per fan instead of rejecting the mesh");

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <charconv>
+#include <cstdlib>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -18,10 +19,13 @@ std::string read_file_bytes(const std::string& path);
 bool looks_binary(std::string_view bytes);
 
 // Parses the whole token as a number; false if any character is left over or none parsed.
+// Numbers beyond double's range parse as +-inf (overflow) or 0 (underflow), like strtod.
 inline bool parse_number(std::string_view token, double& out) {
   if (!token.empty() && token.front() == '+') token.remove_prefix(1);
   const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), out);
-  return ec == std::errc() && end == token.data() + token.size() && !token.empty();
+  if (token.empty() || end != token.data() + token.size()) return false;
+  if (ec == std::errc::result_out_of_range) out = std::strtod(std::string(token).c_str(), nullptr);
+  return ec == std::errc() || ec == std::errc::result_out_of_range;
 }
 inline bool parse_number(std::string_view token, std::int64_t& out) {
   if (!token.empty() && token.front() == '+') token.remove_prefix(1);

@@ -22,14 +22,15 @@ struct ObjScan {
 
 // Checks one reference `v`, `v/t`, `v//n` or `v/t/n`; `count` is how many of that element the
 // file has defined so far (negative indices count back from there).
-void check_index(std::string_view token, std::int64_t count, const char* what, const std::string& at) {
+void check_index(std::string_view token, std::int64_t count, const char* what, const char* plural,
+                 const std::string& at) {
   std::int64_t i = 0;
   if (!detail::parse_number(token, i))
     throw InputError(at + ": " + what + " index '" + std::string(token) + "' is not an integer");
   if (i == 0) throw InputError(at + ": " + what + " index 0 (OBJ indices start at 1)");
   if (i < 0 ? count + i < 0 : i > count)
     throw InputError(at + ": " + what + " index " + std::to_string(i) + " out of range (" + std::to_string(count) +
-                     " " + what + "s defined so far)");
+                     " " + plural + " defined so far)");
 }
 
 ObjScan scan_obj(const std::string& path, std::string_view text) {
@@ -62,11 +63,11 @@ ObjScan scan_obj(const std::string& path, std::string_view text) {
       for (std::string_view token = detail::next_token(rest); !token.empty(); token = detail::next_token(rest)) {
         ++corners;
         const std::size_t slash = token.find('/');
-        check_index(token.substr(0, slash), vertices, "vertex", at);
+        check_index(token.substr(0, slash), vertices, "vertex", "vertices", at);
         if (slash == std::string_view::npos) continue;
         const std::size_t slash2 = token.find('/', slash + 1);
         if (slash2 != std::string_view::npos && slash2 + 1 < token.size())
-          check_index(token.substr(slash2 + 1), normals, "normal", at);
+          check_index(token.substr(slash2 + 1), normals, "normal", "normals", at);
       }
       if (corners < 3) throw InputError(at + ": face has " + std::to_string(corners) + " corners (at least 3 needed)");
       if (corners > 255) throw InputError(at + ": face has " + std::to_string(corners) + " corners (at most 255 supported)");

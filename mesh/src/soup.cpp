@@ -64,8 +64,8 @@ void validate_soup(const TriangleSoup& soup) {
         throw InputError(soup.where(t) + ": vertex index " + std::to_string(i) + " out of range (" +
                          std::to_string(soup.positions.size()) + " vertices)");
     if (tri[0] == tri[1] || tri[1] == tri[2] || tri[2] == tri[0])
-      throw InputError(soup.where(t) + ": face repeats vertex index " +
-                       std::to_string(tri[0] == tri[1] || tri[0] == tri[2] ? tri[0] : tri[1]));
+      throw InputError(soup.where(t) + ": face uses vertex " +
+                       std::to_string(tri[0] == tri[1] || tri[0] == tri[2] ? tri[0] : tri[1]) + " twice");
     const Vec3& a = soup.positions[tri[0]];
     const Vec3& b = soup.positions[tri[1]];
     const Vec3& c = soup.positions[tri[2]];

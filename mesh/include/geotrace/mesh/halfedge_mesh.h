@@ -24,8 +24,10 @@
 namespace geotrace {
 
 // A halfedge seen from its tail vertex, plus whether the walk around that vertex currently
-// travels against the halfedge's face orientation. A vertex's disc is always orientable, so
-// `flipped` is the face's orientation relative to the start of the walk.
+// travels against the halfedge's face orientation. A vertex's disc is always orientable, so two
+// darts of one walk have equal `flipped` bits exactly when their faces wind alike around the
+// vertex (the start dart itself may be flipped: on a boundary vertex next to a twisted boundary
+// edge no unflipped dart can start the fan).
 struct Dart {
   Halfedge h;
   bool flipped = false;
