@@ -148,6 +148,12 @@ TEST_CASE("--normals auto takes complete file normals, else Voronoi; --normals f
   std::vector<Vec3> partial = soup.corner_normals;
   partial[4] = Vec3{};
   CHECK(compute_corner_normals(b.mesh, partial, NormalSource::automatic, "x").source == NormalSource::voronoi);
+  // Faceted normals (one per face, as in bunny.obj) are not vertex normals: auto ignores them.
+  std::vector<Vec3> faceted;
+  for (std::size_t f = 0; f < b.mesh.face_count(); ++f)
+    for (int i = 0; i < 3; ++i) faceted.push_back(b.mesh.face_normal(Face{std::uint32_t(f)}));
+  CHECK(compute_corner_normals(b.mesh, faceted, NormalSource::automatic, "x").source == NormalSource::voronoi);
+  CHECK(compute_corner_normals(b.mesh, faceted, NormalSource::file, "x").source == NormalSource::file);
   CHECK_THROWS_WITH_AS(compute_corner_normals(b.mesh, {}, NormalSource::file, "x.obj"),
                        "x.obj: --normals file, but the file has no normals", InputError);
   CHECK_THROWS_WITH_AS(compute_corner_normals(b.mesh, partial, NormalSource::file, "x.obj"),

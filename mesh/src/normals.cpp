@@ -53,6 +53,22 @@ bool all_corners_have_normals(std::span<const Vec3> file_normals, std::size_t co
          std::all_of(file_normals.begin(), file_normals.end(), [](const Vec3& n) { return norm2(n) > 0.0; });
 }
 
+// True if at every vertex all corners carry parallel file normals (either sign): true vertex
+// normals, not per-face (faceted) ones.
+bool normals_are_per_vertex(const HalfedgeMesh& mesh, std::span<const Vec3> file_normals) {
+  for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
+    Vec3 first;
+    for (const Dart d : mesh.faces_around(Vertex{std::uint32_t(v)})) {
+      const Vec3 n = normalize(file_normals[3 * mesh.face(d.h).idx() + mesh.corner_index(d.h)]);
+      if (first == Vec3{})
+        first = n;
+      else if (norm(cross(first, n)) > 1e-6)
+        return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 CornerNormals compute_corner_normals(const HalfedgeMesh& mesh, std::span<const Vec3> file_normals,
@@ -60,7 +76,9 @@ CornerNormals compute_corner_normals(const HalfedgeMesh& mesh, std::span<const V
   const std::size_t nf = mesh.face_count();
   CornerNormals out;
   if (source == NormalSource::automatic)
-    source = all_corners_have_normals(file_normals, 3 * nf) ? NormalSource::file : NormalSource::voronoi;
+    source = all_corners_have_normals(file_normals, 3 * nf) && normals_are_per_vertex(mesh, file_normals)
+                 ? NormalSource::file
+                 : NormalSource::voronoi;
   if (source == NormalSource::file && !all_corners_have_normals(file_normals, 3 * nf)) {
     if (file_normals.empty()) throw InputError(source_name + ": --normals file, but the file has no normals");
     for (std::size_t c = 0; c < 3 * nf; ++c)

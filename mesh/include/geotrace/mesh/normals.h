@@ -12,7 +12,9 @@
 namespace geotrace {
 
 enum class NormalSource {
-  automatic,  // the file's normals when every face corner has one, else voronoi
+  automatic,  // the file's normals when they are vertex normals (every corner has one, all
+              // corners of a vertex parallel), else voronoi: faceted per-face normals, as some
+              // OBJ files carry, would make the smooth surface flat
   file,       // the file's normals; an error if any corner lacks one
   voronoi,    // mixed-Voronoi-area weighted average of the face normals
 };
