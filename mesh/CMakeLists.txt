@@ -9,6 +9,7 @@ add_library(geotrace_mesh
   src/normals.cpp
   src/stats.cpp
   src/generators.cpp
+  src/png1.cpp
 )
 add_library(geotrace::mesh ALIAS geotrace_mesh)
 target_include_directories(geotrace_mesh PUBLIC

@@ -11,6 +11,7 @@ add_executable(geotrace_tests
   test_real_meshes.cpp
   test_accel.cpp
   test_cli.cpp
+  test_png1.cpp
 )
 target_link_libraries(geotrace_tests PRIVATE geotrace_engine doctest::doctest geotrace_warnings)
 target_compile_definitions(geotrace_tests PRIVATE

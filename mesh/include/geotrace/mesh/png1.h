@@ -1,0 +1,107 @@
+// The smooth surface M-hat over a triangle mesh: one curved cubic patch per face.
+//
+// PNG1-R (design/algorithm.md §3.2): each face's patch interpolates its corner positions and
+// normals like a PN triangle (Vlachos et al. 2001); its boundary curves depend only on the edge's
+// two end points and normals, so neighbours share them, and its first row of control points
+// blends, per edge, two cubic sub-patches shaped like the edge's two corner panels (the
+// construction of Fuenfzig, Mueller, Hansford, Farin 2008, as reconstructed from its abstract and
+// the one public implementation). Along every edge both patches then have the same tangent plane
+// (G1); at a vertex all patches share the vertex tangent plane. The edge-plane normal is
+// normalize(N_a + N_b) of the edge's corner normals (§3.3: fourth-order accurate), or optionally
+// the average of the two flat face normals (second order at fine levels).
+//
+// Plain PN triangles are kept for comparison (SurfaceKind::pn): C0 only, normals jump at edges.
+//
+// Conventions: barycentric coordinates l = (l0, l1, l2) refer to the face's corners in input
+// order. Derivatives are taken in the chart (u, v) = (l1, l2), l0 = 1 - u - v:
+// du = dS/du = dS/dl1 - dS/dl0, dv = dS/dv = dS/dl2 - dS/dl0. Normals are unit and oriented like
+// the face's own half-edge winding (so they flip across a twisted edge of a non-orientable mesh).
+//
+// Sharp features: where a vertex carries different normals in different faces (file normals split
+// at a crease), an edge whose two faces disagree at an end point is a crease edge. Its boundary
+// curve is still shared (its end tangents follow the crease line, the cross product of the two
+// normals), but each side keeps its own tangent plane: creases stay sharp (C0, not G1). With
+// one normal per vertex (Voronoi normals, or smooth file normals) there are no crease edges and
+// sharp mesh features are rounded over by the smooth patches.
+//
+// Degenerate normal data: a corner whose PN corner panel folds (the tangent points leave the
+// corner on the wrong side of the normal) uses its face's flat normal instead, in that face only;
+// such corners are counted in folded_corners().
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "geotrace/mesh/halfedge_mesh.h"
+#include "geotrace/mesh/normals.h"
+#include "geotrace/mesh/surface_point.h"
+
+namespace geotrace {
+
+enum class SurfaceKind { png1, pn };
+enum class EdgeNormal {
+  corners,  // m_e = normalize(N_a + N_b), the corner normals of the edge
+  faces,    // m_e = normalize(n_f + s n_g), the two flat face normals (s = -1 across a twist)
+};
+
+struct SurfaceOptions {
+  SurfaceKind kind = SurfaceKind::png1;
+  EdgeNormal edge_normal = EdgeNormal::corners;
+};
+
+// Position, first derivatives in the (u, v) chart and unit normal of a patch at one point.
+struct SurfaceSample {
+  Vec3 position, du, dv, normal;
+};
+
+class Png1Surface {
+ public:
+  Png1Surface() = default;
+  // Builds every patch in parallel (oneTBB); O(F).
+  Png1Surface(const HalfedgeMesh& mesh, const CornerNormals& normals, const SurfaceOptions& options = {});
+
+  // The patch of face f at barycentrics l (l may leave the face by round-off; finite always).
+  SurfaceSample eval(Face f, const std::array<double, 3>& l) const noexcept;
+  Vec3 position(Face f, const std::array<double, 3>& l) const noexcept;
+  SurfaceSample eval(const SurfacePoint& p) const noexcept { return eval(p.face, p.bary); }
+
+  // The derivative of the unit normal along the tangent vector `t` at (f, l): the shape operator
+  // applied to t, dN/ds in the tangent ODE. `t` is first expressed in the chart (least squares
+  // against du, dv), then the normal is differenced along that chart direction: centrally with a
+  // parameter step of 1e-5 (truncation error O(1e-10) relative to the normal's third derivative,
+  // round-off ~1e-11), one-sided (second order) where a central stencil would leave the face.
+  Vec3 normal_derivative(Face f, const std::array<double, 3>& l, const Vec3& t) const noexcept;
+
+  SurfaceKind kind() const noexcept { return kind_; }
+  std::size_t face_count() const noexcept { return patches_.size(); }
+  std::size_t folded_corners() const noexcept { return folded_corners_; }
+  std::size_t crease_edges() const noexcept { return crease_edges_; }
+  // True if edge k of face f (from corner k to corner k + 1) is a crease: the tangent planes of
+  // the two sides differ there (the tracer projects the tangent when it crosses one).
+  bool is_crease(Face f, int k) const noexcept { return (patches_[f.idx()].creases >> k) & 1u; }
+  static constexpr std::size_t bytes_per_face() noexcept { return sizeof(Patch); }
+
+ private:
+  // Per edge k (corners a = k, b = k + 1, c = k + 2): the first rows of the two sub-patches,
+  // A shaped like corner a, B like corner b. A[0] is the PN tangent point t_ac, B[2] is t_bc,
+  // A[1] and B[1] are the sub-patches' interior points. For plain PN, A == B.
+  struct Patch {
+    std::array<Vec3, 3> corner;
+    std::array<std::array<Vec3, 3>, 3> a, b;
+    double orientation;  // +1, or -1 where the input corner order runs against the face's winding
+    std::uint8_t creases = 0;  // bit k: edge k (corners k, k + 1) is a crease edge
+  };
+  std::vector<Patch> patches_;
+  SurfaceKind kind_ = SurfaceKind::png1;
+  std::size_t folded_corners_ = 0, crease_edges_ = 0;
+};
+
+// A point on the edge of face(h) from tail(h) to tip(h) (its third barycentric is 0), expressed
+// in the face across that edge, which holds the same two vertices: each vertex keeps its weight,
+// whichever way the neighbour walks the edge (t -> 1 - t across an untwisted edge, t -> t across
+// a twisted one). h must be interior and not a boundary edge.
+SurfacePoint map_across_edge(const HalfedgeMesh& mesh, Halfedge h, const SurfacePoint& p) noexcept;
+
+}  // namespace geotrace

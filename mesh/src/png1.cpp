@@ -1,0 +1,313 @@
+#include "geotrace/mesh/png1.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/combinable.h>
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+
+namespace geotrace {
+
+namespace {
+
+// Control point slots of the cubic: the corners, then t_ac "next to corner a toward corner c".
+enum : int { c300, c030, c003, c210, c120, c021, c012, c102, c201, c111 };
+constexpr int exponents[10][3] = {{3, 0, 0}, {0, 3, 0}, {0, 0, 3}, {2, 1, 0}, {1, 2, 0},
+                                  {0, 2, 1}, {0, 1, 2}, {1, 0, 2}, {2, 0, 1}, {1, 1, 1}};
+constexpr double multinomial[10] = {1, 1, 1, 3, 3, 3, 3, 3, 3, 6};
+// tangent_slot[a][c]: the slot of the tangent point next to corner a toward corner c.
+constexpr int tangent_slot[3][3] = {{-1, c210, c201}, {c120, -1, c021}, {c102, c012, -1}};
+
+double omega(double s) noexcept { return s * s / ((1 - s) * (1 - s) + s * s); }
+double omega_prime(double s) noexcept {
+  const double d = (1 - s) * (1 - s) + s * s;
+  return 2 * s * (1 - s) / (d * d);
+}
+
+// PN tangent point: P_a plus a third of the edge projected into the tangent plane of N_a.
+Vec3 pn_tangent(const Vec3& pa, const Vec3& pb, const Vec3& na) { return (2.0 * pa + pb - dot(pb - pa, na) * na) / 3.0; }
+
+// The shared boundary point t_ab of edge (a, b). At a crease end (the neighbour's normal at a
+// differs from ours) it follows the crease line cross(n_a, n_a'), which both faces compute
+// identically up to sign, so the boundary curve stays shared.
+Vec3 boundary_tangent(const Vec3& pa, const Vec3& pb, const Vec3& na, const Vec3* na_other) {
+  if (na_other) {
+    Vec3 d = cross(na, *na_other);
+    const double len = norm(d);
+    if (len > 1e-12) {
+      d = d / len;
+      if (dot(d, pb - pa) < 0.0) d = -d;
+      return pa + (norm(pb - pa) / 3.0) * d;
+    }
+  }
+  return pn_tangent(pa, pb, na);
+}
+
+bool parallel(const Vec3& a, const Vec3& b) { return norm(cross(a, b)) <= 1e-12; }
+
+}  // namespace
+
+Png1Surface::Png1Surface(const HalfedgeMesh& mesh, const CornerNormals& normals, const SurfaceOptions& options)
+    : kind_(options.kind) {
+  const std::size_t nf = mesh.face_count();
+  patches_.resize(nf);
+  tbb::combinable<std::size_t> folded, creases;
+  // Pass 1: the corner normals the patches use. A corner whose PN panel folds (its two tangent
+  // points leave the corner on the wrong side of the normal) takes its face's flat normal, in
+  // that face only; the neighbours see it below and treat the shared edge as a crease, so the
+  // boundary curve stays shared.
+  std::vector<Vec3> corner_normal(3 * nf);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t fi = range.begin(); fi != range.end(); ++fi) {
+      const Face f{std::uint32_t(fi)};
+      const auto& cv = mesh.corners(f);
+      const double orientation = mesh.flipped(f) ? -1.0 : 1.0;
+      const Vec3 P[3] = {mesh.position(cv[0]), mesh.position(cv[1]), mesh.position(cv[2])};
+      const Vec3 flat = orientation * normalize(cross(P[1] - P[0], P[2] - P[0]));
+      for (int a = 0; a < 3; ++a) {
+        const int b = (a + 1) % 3, c = (a + 2) % 3;
+        const Vec3& n = normals.at(f, a);
+        const double turn = orientation * dot(cross(pn_tangent(P[a], P[b], n) - P[a], pn_tangent(P[a], P[c], n) - P[a]), n);
+        const bool fold = !(turn > 0.0);
+        corner_normal[3 * fi + a] = fold ? flat : n;
+        folded.local() += fold;
+      }
+    }
+  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t fi = range.begin(); fi != range.end(); ++fi) {
+      const Face f{std::uint32_t(fi)};
+      Patch& p = patches_[fi];
+      const auto& cv = mesh.corners(f);
+      p.orientation = mesh.flipped(f) ? -1.0 : 1.0;
+      Vec3 P[3], N[3];
+      for (int i = 0; i < 3; ++i) {
+        P[i] = mesh.position(cv[i]);
+        N[i] = corner_normal[3 * fi + i];
+        p.corner[i] = P[i];
+      }
+      const Vec3 flat = p.orientation * normalize(cross(P[1] - P[0], P[2] - P[0]));
+      // Per edge k = (a, b): the neighbour's normals at a and b where they differ from ours
+      // (a crease), and the edge-plane normal m_e.
+      const Vec3* other[3][2] = {};
+      Vec3 other_storage[3][2];
+      Vec3 edge_normal[3];
+      for (int k = 0; k < 3; ++k) {
+        const int a = k, b = (k + 1) % 3;
+        const Halfedge h = mesh.corner_halfedge(f, mesh.flipped(f) ? b : a);  // runs between a and b
+        const Halfedge t = HalfedgeMesh::twin(h);
+        Vec3 m = normalize(N[a] + N[b]);
+        bool crease = false;
+        if (!mesh.is_exterior(t)) {
+          const Face g = mesh.face(t);
+          const int ga = mesh.corners(g)[0] == cv[a] ? 0 : (mesh.corners(g)[1] == cv[a] ? 1 : 2);
+          const int gb = mesh.corners(g)[0] == cv[b] ? 0 : (mesh.corners(g)[1] == cv[b] ? 1 : 2);
+          const Vec3 ng[2] = {corner_normal[3 * g.idx() + ga], corner_normal[3 * g.idx() + gb]};
+          for (int e = 0; e < 2; ++e) {
+            if (!parallel(ng[e], N[e == 0 ? a : b])) {
+              other_storage[k][e] = ng[e];
+              other[k][e] = &other_storage[k][e];
+              crease = true;
+            }
+          }
+          if (options.edge_normal == EdgeNormal::faces && !crease) {
+            const double s = mesh.twisted(HalfedgeMesh::edge(h)) ? -1.0 : 1.0;
+            const Vec3 mf = normalize(mesh.face_normal(f) + s * mesh.face_normal(g));
+            if (norm2(mf) > 0.0) m = mf;
+          }
+        }
+        creases.local() += crease;  // each crease edge is seen from both its faces
+        if (crease) p.creases |= std::uint8_t(1u << k);
+        if (!(norm2(m) > 0.0)) m = flat;
+        edge_normal[k] = m;
+      }
+      // Boundary tangent points t_ab (next to a toward b) for every ordered corner pair.
+      Vec3 T[3][3];
+      for (int k = 0; k < 3; ++k) {
+        const int a = k, b = (k + 1) % 3;
+        T[a][b] = boundary_tangent(P[a], P[b], N[a], other[k][0]);
+        T[b][a] = boundary_tangent(P[b], P[a], N[b], other[k][1]);
+      }
+      const Vec3 E = (T[0][1] + T[1][0] + T[1][2] + T[2][1] + T[2][0] + T[0][2]) / 6.0;
+      const Vec3 b111_pn = E + (E - (P[0] + P[1] + P[2]) / 3.0) / 2.0;
+      for (int k = 0; k < 3; ++k) {
+        const int a = k, b = (k + 1) % 3, c = (k + 2) % 3;
+        auto& A = p.a[k];
+        auto& B = p.b[k];
+        if (kind_ == SurfaceKind::pn) {
+          A = B = {T[a][c], b111_pn, T[b][c]};
+          continue;
+        }
+        const Vec3 Q[4] = {P[a], T[a][b], T[b][a], P[b]};
+        const Vec3 mu[3] = {N[a], edge_normal[k], N[b]};
+        double L[3];
+        Vec3 x[3], y[3];
+        for (int i = 0; i < 3; ++i) {
+          const Vec3 d = Q[i + 1] - Q[i];
+          L[i] = norm(d);
+          x[i] = L[i] > 0.0 ? d / L[i] : Vec3{};
+          Vec3 yi = cross(mu[i], x[i]);
+          if (i == 1 && !(norm(yi) > 1e-12)) yi = cross(normalize(N[a] + N[b]), x[i]);  // m_e along the edge
+          if (i == 1 && !(norm(yi) > 1e-12)) yi = cross(flat, x[i]);
+          y[i] = normalize(yi);
+        }
+        const Vec3 r = T[a][c] - P[a], rho = T[b][c] - T[b][a];
+        const double xa = dot(r, x[0]), ya = dot(r, y[0]), xb = dot(rho, x[2]), yb = dot(rho, y[2]);
+        if (L[0] > 0.0 && L[2] > 0.0) {
+          A = {T[a][c], Q[1] + (L[1] / L[0]) * (xa * x[1] + ya * y[1]), Q[2] + (L[2] / L[0]) * (xa * x[2] + ya * y[2])};
+          B = {P[a] + (L[0] / L[2]) * (xb * x[0] + yb * y[0]), Q[1] + (L[1] / L[2]) * (xb * x[1] + yb * y[1]), T[b][c]};
+        } else {  // an edge along a corner normal: no panel to copy; fall back to PN
+          A = B = {T[a][c], b111_pn, T[b][c]};
+        }
+      }
+    }
+  });
+  folded_corners_ = folded.combine([](std::size_t x, std::size_t y) { return x + y; });
+  crease_edges_ = creases.combine([](std::size_t x, std::size_t y) { return x + y; }) / 2;
+}
+
+namespace {
+
+// The ten control points at l and, when `partials` is set, their partial derivatives in l0, l1, l2.
+template <bool with_partials>
+void control_points(const std::array<Vec3, 3>& corner, const std::array<std::array<Vec3, 3>, 3>& A,
+                    const std::array<std::array<Vec3, 3>, 3>& B, const double l[3], Vec3 cp[10], Vec3 dcp[10][3]) {
+  for (int i = 0; i < 3; ++i) cp[i] = corner[i];
+  Vec3 b111{};
+  Vec3 db111[3] = {};
+  const double sigma = l[0] * l[1] + l[1] * l[2] + l[2] * l[0];
+  for (int k = 0; k < 3; ++k) {
+    const int a = k, b = (k + 1) % 3, c = (k + 2) % 3;
+    const double wa = omega(l[b]), wb = omega(l[a]);
+    cp[tangent_slot[a][c]] = (1 - wa) * A[k][0] + wa * B[k][0];
+    cp[tangent_slot[b][c]] = (1 - wb) * B[k][2] + wb * A[k][2];
+    if constexpr (with_partials) {
+      for (int m = 0; m < 3; ++m) dcp[tangent_slot[a][c]][m] = dcp[tangent_slot[b][c]][m] = Vec3{};
+      dcp[tangent_slot[a][c]][b] = omega_prime(l[b]) * (B[k][0] - A[k][0]);
+      dcp[tangent_slot[b][c]][a] = omega_prime(l[a]) * (A[k][2] - B[k][2]);
+    }
+    // Interior point: sum over edges of W * I, W = l_a l_b / sigma, I = (p A1 + q B1) / h.
+    // W is 0/0 only at the corners and 1/h is singular only at corner c, where W = 0; there the
+    // term (weighted by 6 l0 l1 l2, which vanishes with its first partials) is left out.
+    const double h = l[a] + l[b] - 2 * l[a] * l[b];
+    if (!(std::abs(sigma) > 1e-300) || !(std::abs(h) > 1e-300)) continue;
+    const double W = l[a] * l[b] / sigma, p = (1 - l[b]) * l[a], q = (1 - l[a]) * l[b];
+    const Vec3 I = (p * A[k][1] + q * B[k][1]) / h;
+    b111 += W * I;
+    if constexpr (with_partials) {
+      const double s2 = sigma * sigma;
+      double dW[3], dp[3] = {}, dq[3] = {}, dh[3] = {};
+      dW[a] = l[b] * l[b] * l[c] / s2;
+      dW[b] = l[a] * l[a] * l[c] / s2;
+      dW[c] = -l[a] * l[b] * (l[a] + l[b]) / s2;
+      dp[a] = 1 - l[b];
+      dp[b] = -l[a];
+      dq[a] = -l[b];
+      dq[b] = 1 - l[a];
+      dh[a] = 1 - 2 * l[b];
+      dh[b] = 1 - 2 * l[a];
+      for (int m = 0; m < 3; ++m) {
+        const Vec3 dI = (dp[m] * A[k][1] + dq[m] * B[k][1]) / h - (dh[m] / h) * I;
+        db111[m] += dW[m] * I + W * dI;
+      }
+    }
+  }
+  cp[c111] = b111;
+  if constexpr (with_partials) {
+    for (int i = 0; i < 3; ++i)
+      for (int m = 0; m < 3; ++m) dcp[i][m] = Vec3{};
+    for (int m = 0; m < 3; ++m) dcp[c111][m] = db111[m];
+  }
+}
+
+// l^e for e in 0..3 (ipow[i][e]).
+struct Powers {
+  double p[3][4];
+  explicit Powers(const double l[3]) {
+    for (int i = 0; i < 3; ++i) {
+      p[i][0] = 1.0;
+      p[i][1] = l[i];
+      p[i][2] = l[i] * l[i];
+      p[i][3] = p[i][2] * l[i];
+    }
+  }
+  double monomial(const int e[3]) const { return p[0][e[0]] * p[1][e[1]] * p[2][e[2]]; }
+};
+
+}  // namespace
+
+SurfaceSample Png1Surface::eval(Face f, const std::array<double, 3>& bary) const noexcept {
+  const Patch& p = patches_[f.idx()];
+  const double l[3] = {bary[0], bary[1], bary[2]};
+  Vec3 cp[10], dcp[10][3];
+  control_points<true>(p.corner, p.a, p.b, l, cp, dcp);
+  const Powers pw(l);
+  Vec3 S, dS[3];
+  for (int i = 0; i < 10; ++i) {
+    const int* e = exponents[i];
+    const double basis = multinomial[i] * pw.monomial(e);
+    S += basis * cp[i];
+    for (int m = 0; m < 3; ++m) {
+      dS[m] += basis * dcp[i][m];
+      if (e[m] == 0) continue;
+      int em[3] = {e[0], e[1], e[2]};
+      --em[m];
+      dS[m] += (multinomial[i] * e[m] * pw.monomial(em)) * cp[i];
+    }
+  }
+  SurfaceSample out;
+  out.position = S;
+  out.du = dS[1] - dS[0];
+  out.dv = dS[2] - dS[0];
+  out.normal = p.orientation * normalize(cross(out.du, out.dv));
+  return out;
+}
+
+Vec3 Png1Surface::position(Face f, const std::array<double, 3>& bary) const noexcept {
+  const Patch& p = patches_[f.idx()];
+  const double l[3] = {bary[0], bary[1], bary[2]};
+  Vec3 cp[10];
+  control_points<false>(p.corner, p.a, p.b, l, cp, nullptr);
+  const Powers pw(l);
+  Vec3 S;
+  for (int i = 0; i < 10; ++i) S += (multinomial[i] * pw.monomial(exponents[i])) * cp[i];
+  return S;
+}
+
+Vec3 Png1Surface::normal_derivative(Face f, const std::array<double, 3>& l, const Vec3& t) const noexcept {
+  const SurfaceSample s = eval(f, l);
+  // t in the chart: least squares against (du, dv).
+  const double g11 = dot(s.du, s.du), g12 = dot(s.du, s.dv), g22 = dot(s.dv, s.dv);
+  const double r1 = dot(s.du, t), r2 = dot(s.dv, t);
+  const double det = g11 * g22 - g12 * g12;
+  if (!(det > 0.0)) return Vec3{};
+  const double du = (g22 * r1 - g12 * r2) / det, dv = (g11 * r2 - g12 * r1) / det;
+  const std::array<double, 3> d = {-du - dv, du, dv};
+  const double dn = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  if (!(dn > 0.0)) return Vec3{};
+  constexpr double step = 1e-5;  // in barycentric units
+  const double e = step / dn;
+  auto at = [&](double k) { return std::array<double, 3>{l[0] + k * e * d[0], l[1] + k * e * d[1], l[2] + k * e * d[2]}; };
+  auto inside = [](const std::array<double, 3>& x) { return x[0] >= 0.0 && x[1] >= 0.0 && x[2] >= 0.0; };
+  const auto plus = at(1), minus = at(-1);
+  if (inside(plus) && inside(minus)) return (eval(f, plus).normal - eval(f, minus).normal) / (2 * e);
+  if (inside(at(2))) return (-3.0 * s.normal + 4.0 * eval(f, plus).normal - eval(f, at(2)).normal) / (2 * e);
+  if (inside(at(-2))) return (3.0 * s.normal - 4.0 * eval(f, minus).normal + eval(f, at(-2)).normal) / (2 * e);
+  return (eval(f, plus).normal - eval(f, minus).normal) / (2 * e);
+}
+
+SurfacePoint map_across_edge(const HalfedgeMesh& mesh, Halfedge h, const SurfacePoint& p) noexcept {
+  const Face f = mesh.face(h);
+  const Vertex va = mesh.tail(h), vb = mesh.tip(h);
+  const auto& cf = mesh.corners(f);
+  const auto index_in = [](const std::array<Vertex, 3>& c, Vertex v) { return c[0] == v ? 0 : (c[1] == v ? 1 : 2); };
+  const Face g = mesh.face(HalfedgeMesh::twin(h));
+  const auto& cg = mesh.corners(g);
+  SurfacePoint q{g, {0.0, 0.0, 0.0}};
+  const double la = p.bary[index_in(cf, va)], lb = p.bary[index_in(cf, vb)];
+  q.bary[index_in(cg, va)] = la / (la + lb);
+  q.bary[index_in(cg, vb)] = lb / (la + lb);
+  return q;
+}
+
+}  // namespace geotrace

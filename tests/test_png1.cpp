@@ -1,0 +1,227 @@
+// The smooth surface: interpolation, G1 continuity, convergence to the smooth surface the mesh
+// was sampled from, invariance, derivatives.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <functional>
+#include <random>
+
+#include "geotrace/engine/model.h"
+#include "geotrace/mesh/generators.h"
+#include "geotrace/mesh/png1.h"
+#include "support.h"
+
+using namespace geotrace;
+
+namespace {
+
+using Bary = std::array<double, 3>;
+
+Model model_of(TriangleSoup soup, NormalSource normals = NormalSource::file) {
+  return make_model(std::move(soup), {.normals = normals});
+}
+
+// Barycentric grid points of a face, corners and edges included.
+std::vector<Bary> face_grid(int n) {
+  std::vector<Bary> pts;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; i + j <= n; ++j) pts.push_back({double(n - i - j) / n, double(i) / n, double(j) / n});
+  return pts;
+}
+
+// Max and mean over dense samples of |F(x)| / |grad F(x)|: the distance to an implicit surface
+// to first order, exact to ~err^2 at these error levels. Edges are sampled too; there PN and
+// PNG1 share the same boundary cubic, so where the max sits on an edge both report it alike.
+struct Distance {
+  double max = 0.0, mean = 0.0;
+};
+Distance distance_to(const Png1Surface& s, const std::function<double(const Vec3&)>& F,
+                     const std::function<Vec3(const Vec3&)>& grad) {
+  Distance d;
+  const auto grid = face_grid(8);
+  std::size_t n = 0;
+  for (std::size_t f = 0; f < s.face_count(); ++f)
+    for (const Bary& l : grid) {
+      const Vec3 x = s.position(Face{std::uint32_t(f)}, l);
+      const double e = std::abs(F(x)) / norm(grad(x));
+      d.max = std::max(d.max, e);
+      d.mean += e;
+      ++n;
+    }
+  d.mean /= double(n);
+  return d;
+}
+double max_distance(const Png1Surface& s, const std::function<double(const Vec3&)>& F,
+                    const std::function<Vec3(const Vec3&)>& grad) {
+  return distance_to(s, F, grad).max;
+}
+
+double sphere_error(int level, SurfaceKind kind, EdgeNormal edge_normal = EdgeNormal::corners) {
+  const Model m = model_of(make_icosphere(level));
+  const Png1Surface s(m.mesh, m.normals, {.kind = kind, .edge_normal = edge_normal});
+  return max_distance(
+      s, [](const Vec3& x) { return norm(x) - 1.0; }, [](const Vec3& x) { return normalize(x); });
+}
+
+// Checks G1 along every interior edge: both patches give the same point and parallel normals
+// (opposite across twisted edges). Returns the largest normal mismatch seen.
+double max_edge_normal_jump(const Model& m, const Png1Surface& s, bool expect_g1) {
+  const HalfedgeMesh& mesh = m.mesh;
+  double worst_jump = 0.0, worst_gap = 0.0;
+  for (std::size_t e = 0; e < mesh.edge_count(); ++e) {
+    const Halfedge h = HalfedgeMesh::halfedge(Edge{std::uint32_t(e)});
+    if (mesh.is_boundary(Edge{std::uint32_t(e)})) continue;
+    const Face f = mesh.face(h);
+    const int ia = mesh.corner_index(h);
+    const int ib = mesh.corner_index(mesh.next(h));
+    const int k = ib == (ia + 1) % 3 ? ia : ib;  // the edge's index in f
+    if (s.is_crease(f, k)) continue;
+    for (double t : {0.0, 1e-7, 0.1, 0.3, 0.5, 0.77, 0.9, 1 - 1e-7, 1.0}) {
+      SurfacePoint p{f, {0.0, 0.0, 0.0}};
+      p.bary[ia] = 1 - t;
+      p.bary[ib] = t;
+      const SurfacePoint q = map_across_edge(mesh, h, p);
+      const SurfaceSample a = s.eval(p), b = s.eval(q);
+      worst_gap = std::max(worst_gap, norm(a.position - b.position));
+      const double sign = mesh.twisted(Edge{std::uint32_t(e)}) ? -1.0 : 1.0;
+      worst_jump = std::max(worst_jump, norm(a.normal - sign * b.normal));
+    }
+  }
+  CHECK(worst_gap < 1e-12);  // the boundary curve is shared (C0) for PN and PNG1 alike
+  if (expect_g1) CHECK(worst_jump < 1e-10);
+  return worst_jump;
+}
+
+}  // namespace
+
+TEST_CASE("patches interpolate corner positions and normals") {
+  for (const char* file : {"spot_low_resolution.obj", "moebius.obj", "bob_small.ply"}) {
+    const std::string name = file;
+    CAPTURE(name);
+    const Model m = load_model(test::shared_mesh(file));
+    for (SurfaceKind kind : {SurfaceKind::png1, SurfaceKind::pn}) {
+      const Png1Surface s(m.mesh, m.normals, {.kind = kind});
+      CHECK(s.folded_corners() == 0);
+      double worst_p = 0.0, worst_n = 0.0;
+      for (std::size_t f = 0; f < m.mesh.face_count(); ++f) {
+        const Face face{std::uint32_t(f)};
+        for (int i = 0; i < 3; ++i) {
+          Bary l{0, 0, 0};
+          l[i] = 1;
+          const SurfaceSample x = s.eval(face, l);
+          worst_p = std::max(worst_p, norm(x.position - m.mesh.position(m.mesh.corners(face)[i])));
+          worst_n = std::max(worst_n, norm(x.normal - m.normals.at(face, i)));
+        }
+      }
+      CHECK(worst_p < 1e-12);
+      CHECK(worst_n < 1e-12);
+    }
+  }
+}
+
+TEST_CASE("PNG1 patches are G1 across every interior edge; plain PN patches are not") {
+  {
+    const Model m = model_of(make_icosphere(1));
+    const double png1 = max_edge_normal_jump(m, Png1Surface(m.mesh, m.normals), true);
+    const double pn = max_edge_normal_jump(m, Png1Surface(m.mesh, m.normals, {.kind = SurfaceKind::pn}), false);
+    MESSAGE("80-face icosphere: normal jump PNG1 " << png1 << ", PN " << pn);
+    CHECK(pn > 0.02);  // PN's geometric normal jumps by degrees at this resolution
+  }
+  for (const char* file : {"spot_low_resolution.obj", "bunny.obj", "hand_lowres.obj", "moebius.obj",
+                           "moebius_big.ply", "bob_small.ply", "torus.obj"}) {
+    const std::string name = file;
+    CAPTURE(name);
+    const Model m = load_model(test::shared_mesh(file));
+    const Png1Surface s(m.mesh, m.normals);
+    // bunny.obj has one corner whose Voronoi normal folds its PN panel: its two edges there
+    // become creases (shared curve, no common tangent plane). Every other edge is G1.
+    CHECK(s.crease_edges() == (name == "bunny.obj" ? 2 : 0));
+    CHECK(s.folded_corners() == (name == "bunny.obj" ? 1 : 0));
+    max_edge_normal_jump(m, s, true);
+  }
+  const Model klein = model_of(make_klein_bottle(60, 24), NormalSource::voronoi);
+  const Png1Surface ks(klein.mesh, klein.normals);
+  CHECK(ks.folded_corners() == 0);
+  max_edge_normal_jump(klein, ks, true);
+}
+
+TEST_CASE("PNG1 with corner-normal edge planes converges to the sphere at fourth order") {
+  // algorithm.md §6.3: max radial error at 162 / 642 / 2562 vertices,
+  // PNG1-R (corner m_e) 2.5e-4, 1.6e-5, 9.8e-7; plain PN 4.6e-4, 2.7e-5, 1.9e-6.
+  const double png1[3] = {sphere_error(2, SurfaceKind::png1), sphere_error(3, SurfaceKind::png1),
+                          sphere_error(4, SurfaceKind::png1)};
+  const double pn[3] = {sphere_error(2, SurfaceKind::pn), sphere_error(3, SurfaceKind::pn),
+                        sphere_error(4, SurfaceKind::pn)};
+  const double faces[3] = {sphere_error(2, SurfaceKind::png1, EdgeNormal::faces),
+                           sphere_error(3, SurfaceKind::png1, EdgeNormal::faces),
+                           sphere_error(4, SurfaceKind::png1, EdgeNormal::faces)};
+  MESSAGE("sphere radial error PNG1 " << png1[0] << " " << png1[1] << " " << png1[2]);
+  MESSAGE("sphere radial error PN   " << pn[0] << " " << pn[1] << " " << pn[2]);
+  MESSAGE("sphere radial error PNG1 with face-normal edge planes " << faces[0] << " " << faces[1] << " " << faces[2]);
+  // Measured here: PNG1 2.64e-4, 1.73e-5, 1.09e-6; PN 4.55e-4, 2.98e-5, 1.88e-6 (dense sampling
+  // finds slightly larger maxima than algorithm.md's figures). Bounds: the figures + 10%.
+  CHECK(png1[0] < 2.9e-4);
+  CHECK(png1[1] < 1.9e-5);
+  CHECK(png1[2] < 1.2e-6);
+  CHECK(pn[2] < 2.1e-6);
+  for (int i = 0; i < 2; ++i) {
+    CHECK(std::log2(png1[i] / png1[i + 1]) > 3.8);
+    CHECK(std::log2(pn[i] / pn[i + 1]) > 3.8);
+    CHECK(png1[i] < pn[i]);
+  }
+  // Face-normal edge planes lose an order or two at fine levels (algorithm.md §3.3).
+  CHECK(std::log2(faces[1] / faces[2]) < 3.0);
+  CHECK(faces[2] > 5 * png1[2]);
+}
+
+namespace {
+
+Distance ellipsoid_error(int n, SurfaceKind kind, EdgeNormal edge_normal = EdgeNormal::corners) {
+  const Model m = model_of(make_ellipsoid(n, n, 2, 2, 3));
+  const Png1Surface s(m.mesh, m.normals, {.kind = kind, .edge_normal = edge_normal});
+  return distance_to(
+      s, [](const Vec3& x) { return x.x * x.x / 4 + x.y * x.y / 4 + x.z * x.z / 9 - 1; },
+      [](const Vec3& x) { return Vec3{x.x / 2, x.y / 2, 2 * x.z / 9}; });
+}
+
+Distance torus_error(int n, SurfaceKind kind, EdgeNormal edge_normal = EdgeNormal::corners) {
+  const Model m = model_of(make_torus(2 * n, n, 3, 1));
+  const Png1Surface s(m.mesh, m.normals, {.kind = kind, .edge_normal = edge_normal});
+  return distance_to(
+      s,
+      [](const Vec3& x) {
+        const double rho = std::hypot(x.x, x.y);
+        return (rho - 3) * (rho - 3) + x.z * x.z - 1;
+      },
+      [](const Vec3& x) {
+        const double rho = std::hypot(x.x, x.y);
+        return Vec3{2 * (rho - 3) * x.x / rho, 2 * (rho - 3) * x.y / rho, 2 * x.z};
+      });
+}
+
+void check_order(const std::string& what, const Distance d[3], double min_order) {
+  const double o1 = std::log2(d[0].max / d[1].max), o2 = std::log2(d[1].max / d[2].max);
+  const double m1 = std::log2(d[0].mean / d[1].mean), m2 = std::log2(d[1].mean / d[2].mean);
+  MESSAGE(what << ": max " << d[0].max << ", " << d[1].max << ", " << d[2].max << " (orders " << o1 << ", " << o2
+               << "); mean " << d[0].mean << ", " << d[1].mean << ", " << d[2].mean << " (orders " << m1 << ", " << m2
+               << ")");
+  CHECK(o1 > min_order);
+  CHECK(o2 > min_order);
+  CHECK(m2 > min_order);
+}
+
+}  // namespace
+
+TEST_CASE("with exact normals the surface converges at fourth order on ellipsoids and tori") {
+  for (SurfaceKind kind : {SurfaceKind::png1, SurfaceKind::pn}) {
+    const std::string name = kind == SurfaceKind::png1 ? "PNG1" : "PN";
+    const Distance e[3] = {ellipsoid_error(10, kind), ellipsoid_error(20, kind), ellipsoid_error(40, kind)};
+    const Distance t[3] = {torus_error(6, kind), torus_error(12, kind), torus_error(24, kind)};
+    check_order("ellipsoid " + name, e, 3.5);
+    check_order("torus " + name, t, 3.5);
+  }
+  const Distance ef[3] = {ellipsoid_error(10, SurfaceKind::png1, EdgeNormal::faces),
+                          ellipsoid_error(20, SurfaceKind::png1, EdgeNormal::faces),
+                          ellipsoid_error(40, SurfaceKind::png1, EdgeNormal::faces)};
+  check_order("ellipsoid PNG1, face-normal edge planes", ef, 1.5);
+}
