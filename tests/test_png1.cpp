@@ -225,3 +225,131 @@ TEST_CASE("with exact normals the surface converges at fourth order on ellipsoid
                           ellipsoid_error(40, SurfaceKind::png1, EdgeNormal::faces)};
   check_order("ellipsoid PNG1, face-normal edge planes", ef, 1.5);
 }
+
+TEST_CASE("flipping the sign of any file normal does not change the surface at all") {
+  TriangleSoup soup = make_icosphere(2);
+  for (Vec3& p : soup.positions) p = Vec3{p.x * 1.3, p.y, p.z * 0.8};  // not a sphere
+  const Model a = model_of(soup);
+  std::mt19937 rng(11);
+  for (Vec3& n : soup.corner_normals)
+    if (rng() % 2) n = -n;
+  const Model b = model_of(soup);
+  const Png1Surface sa(a.mesh, a.normals), sb(b.mesh, b.normals);
+  for (std::size_t f = 0; f < sa.face_count(); ++f)
+    for (const Bary& l : face_grid(4)) {
+      const SurfaceSample x = sa.eval(Face{std::uint32_t(f)}, l), y = sb.eval(Face{std::uint32_t(f)}, l);
+      CHECK(x.position == y.position);
+      CHECK(x.normal == y.normal);
+    }
+}
+
+TEST_CASE("analytic first derivatives match central differences; the normal derivative matches Richardson") {
+  const Model m = load_model(test::shared_mesh("spot_low_resolution.obj"));
+  const Png1Surface s(m.mesh, m.normals);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  double worst_d = 0.0, worst_n = 0.0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Face f{std::uint32_t(rng() % m.mesh.face_count())};
+    // Random interior points, some within 1e-3 of an edge or a corner.
+    double a = u(rng), b = u(rng);
+    if (a + b > 1) a = 1 - a, b = 1 - b;
+    if (trial % 4 == 1) b *= 1e-3;
+    if (trial % 4 == 2) a *= 1e-3, b *= 1e-3;
+    const Bary l{1 - a - b, a, b};
+    const SurfaceSample x = s.eval(f, l);
+    const double h = 1e-6;
+    const Bary up{l[0] - h / 2, l[1] + h / 2, l[2]}, um{l[0] + h / 2, l[1] - h / 2, l[2]};
+    const Bary vp{l[0] - h / 2, l[1], l[2] + h / 2}, vm{l[0] + h / 2, l[1], l[2] - h / 2};
+    const Vec3 fd_u = (s.position(f, up) - s.position(f, um)) / h, fd_v = (s.position(f, vp) - s.position(f, vm)) / h;
+    worst_d = std::max({worst_d, norm(fd_u - x.du) / norm(x.du), norm(fd_v - x.dv) / norm(x.dv)});
+    // The normal derivative along a unit tangent, against a Richardson-extrapolated central
+    // difference at chart steps 2e-3 and 1e-3 (error ~1e-9 here) along the same chart direction.
+    const Vec3 t = normalize(std::cos(6.0 * u(rng)) * normalize(x.du) + std::sin(6.0 * u(rng)) * normalize(cross(x.normal, x.du)));
+    const Vec3 dn = s.normal_derivative(f, l, t);
+    const double g11 = dot(x.du, x.du), g12 = dot(x.du, x.dv), g22 = dot(x.dv, x.dv);
+    const double r1 = dot(x.du, t), r2 = dot(x.dv, t), det = g11 * g22 - g12 * g12;
+    const double cu = (g22 * r1 - g12 * r2) / det, cv = (g11 * r2 - g12 * r1) / det;
+    auto central = [&](double step) {  // `step` in barycentric units
+      const double e = step / (std::abs(cu) + std::abs(cv));
+      const Bary p{l[0] - e * (cu + cv), l[1] + e * cu, l[2] + e * cv}, q{l[0] + e * (cu + cv), l[1] - e * cu, l[2] - e * cv};
+      return (s.eval(f, p).normal - s.eval(f, q).normal) / (2 * e);
+    };
+    // Away from the corners, where N is smooth enough for the extrapolation to be exact.
+    if (std::min({l[0], l[1], l[2]}) > 0.05) {
+      const Vec3 rich = (4.0 * central(1e-3) - central(2e-3)) / 3.0;
+      worst_n = std::max(worst_n, norm(dn - rich) / std::max(norm(rich), 1.0));
+    }
+  }
+  MESSAGE("max relative error: first derivatives " << worst_d << ", normal derivative " << worst_n);
+  CHECK(worst_d < 1e-7);
+  CHECK(worst_n < 1e-7);
+}
+
+TEST_CASE("on the unit sphere with exact normals the normal derivative along T is T (shape operator = id)") {
+  const Model m = model_of(make_icosphere(3));
+  const Png1Surface s(m.mesh, m.normals);
+  double worst = 0.0;
+  for (std::size_t f = 0; f < s.face_count(); f += 7)
+    for (const Bary& l : face_grid(5)) {
+      const SurfaceSample x = s.eval(Face{std::uint32_t(f)}, l);
+      for (double angle : {0.0, 1.0, 2.0, 3.0}) {
+        const Vec3 t = std::cos(angle) * normalize(x.du) + std::sin(angle) * normalize(cross(x.normal, x.du));
+        worst = std::max(worst, norm(s.normal_derivative(Face{std::uint32_t(f)}, l, t) - t));
+      }
+    }
+  MESSAGE("642-vertex sphere: max |dN(T) - T| = " << worst);
+  CHECK(worst < 0.05);
+}
+
+TEST_CASE("a point on an edge maps to the neighbouring face, across twisted and untwisted edges") {
+  for (const char* file : {"moebius.obj", "sphere.obj"}) {
+    const Model m = load_model(test::shared_mesh(file));
+    const Png1Surface s(m.mesh, m.normals);
+    std::size_t twisted_seen = 0;
+    for (std::size_t e = 0; e < m.mesh.edge_count(); ++e) {
+      const Edge edge{std::uint32_t(e)};
+      if (m.mesh.is_boundary(edge)) continue;
+      const Halfedge h = HalfedgeMesh::halfedge(edge);
+      twisted_seen += m.mesh.twisted(edge);
+      SurfacePoint p{m.mesh.face(h), {0, 0, 0}};
+      p.bary[m.mesh.corner_index(h)] = 0.3;
+      p.bary[m.mesh.corner_index(m.mesh.next(h))] = 0.7;
+      const SurfacePoint q = map_across_edge(m.mesh, h, p);
+      CHECK(q.face == m.mesh.face(HalfedgeMesh::twin(h)));
+      const auto flat = [&](const SurfacePoint& x) {
+        const auto& c = m.mesh.corners(x.face);
+        return x.bary[0] * m.mesh.position(c[0]) + x.bary[1] * m.mesh.position(c[1]) + x.bary[2] * m.mesh.position(c[2]);
+      };
+      CHECK(norm(flat(p) - flat(q)) < 1e-14);
+      CHECK(norm(s.position(p.face, p.bary) - s.position(q.face, q.bary)) < 1e-14);
+      const SurfacePoint back = map_across_edge(m.mesh, HalfedgeMesh::twin(h), q);
+      CHECK(back.face == p.face);
+      for (int i = 0; i < 3; ++i) CHECK(back.bary[i] == doctest::Approx(p.bary[i]).epsilon(1e-15));
+    }
+    if (std::string(file) == "moebius.obj") CHECK(twisted_seen > 0);
+  }
+}
+
+TEST_CASE("creases and skinny triangles: every patch is finite with unit normals, everywhere") {
+  for (const char* file : {"fandisk.obj", "wingnut.obj", "teapot.obj"}) {
+    const std::string name = file;
+    CAPTURE(name);
+    const Model m = load_model(test::shared_mesh(file), {.split_nonmanifold = true});
+    for (EdgeNormal en : {EdgeNormal::corners, EdgeNormal::faces}) {
+      const Png1Surface s(m.mesh, m.normals, {.edge_normal = en});
+      MESSAGE(name << ": " << s.folded_corners() << " folded corners, " << s.crease_edges() << " crease edges");
+      std::size_t bad = 0;
+      std::vector<Bary> pts = face_grid(6);
+      for (double eps : {1e-12, 1e-8, 1e-4}) pts.push_back({1 - 2 * eps, eps, eps}), pts.push_back({eps, 1 - eps, 0});
+      for (std::size_t f = 0; f < s.face_count(); ++f)
+        for (const Bary& l : pts) {
+          const SurfaceSample x = s.eval(Face{std::uint32_t(f)}, l);
+          const Vec3 dn = s.normal_derivative(Face{std::uint32_t(f)}, l, normalize(x.du));
+          bad += !is_finite(x.position) || !is_finite(x.du) || !is_finite(x.dv) || !(std::abs(norm(x.normal) - 1) < 1e-12) ||
+                 !is_finite(dn);
+        }
+      CHECK(bad == 0);
+    }
+  }
+}

@@ -274,26 +274,60 @@ Vec3 Png1Surface::position(Face f, const std::array<double, 3>& bary) const noex
   return S;
 }
 
-Vec3 Png1Surface::normal_derivative(Face f, const std::array<double, 3>& l, const Vec3& t) const noexcept {
-  const SurfaceSample s = eval(f, l);
-  // t in the chart: least squares against (du, dv).
-  const double g11 = dot(s.du, s.du), g12 = dot(s.du, s.dv), g22 = dot(s.dv, s.dv);
-  const double r1 = dot(s.du, t), r2 = dot(s.dv, t);
+Png1Surface::ShapeSample Png1Surface::shape(Face f, const std::array<double, 3>& l) const noexcept {
+  ShapeSample out;
+  out.sample = eval(f, l);
+  // Differences of the analytic normal along two of the three edge directions of the chart,
+  // each with a stencil that stays inside the face (central, else one-sided second order): at
+  // every point of the closed triangle two directions have one. Edge directions in (u, v):
+  // corner 0 -> 1 is (1, 0), 0 -> 2 is (0, 1), 1 -> 2 is (-1, 1).
+  constexpr double step = 1e-5;
+  static constexpr double dir_bary[3][3] = {{-1, 1, 0}, {-1, 0, 1}, {0, -1, 1}};
+  static constexpr double dir_chart[3][2] = {{1, 0}, {0, 1}, {-1, 1}};
+  auto point = [&](int d, double k) {
+    return std::array<double, 3>{l[0] + k * step * dir_bary[d][0], l[1] + k * step * dir_bary[d][1],
+                                 l[2] + k * step * dir_bary[d][2]};
+  };
+  auto inside = [](const std::array<double, 3>& x) { return x[0] >= 0.0 && x[1] >= 0.0 && x[2] >= 0.0; };
+  Vec3 derivative[2];
+  double chart[2][2];
+  int found = 0;
+  for (int d = 0; d < 3 && found < 2; ++d) {
+    Vec3 dn;
+    if (inside(point(d, 1)) && inside(point(d, -1)))
+      dn = (eval(f, point(d, 1)).normal - eval(f, point(d, -1)).normal) / (2 * step);
+    else if (inside(point(d, 2)))
+      dn = (-3.0 * out.sample.normal + 4.0 * eval(f, point(d, 1)).normal - eval(f, point(d, 2)).normal) / (2 * step);
+    else if (inside(point(d, -2)))
+      dn = (3.0 * out.sample.normal - 4.0 * eval(f, point(d, -1)).normal + eval(f, point(d, -2)).normal) / (2 * step);
+    else
+      continue;
+    derivative[found] = dn;
+    chart[found][0] = dir_chart[d][0];
+    chart[found][1] = dir_chart[d][1];
+    ++found;
+  }
+  if (found < 2) return out;  // unreachable for l in the closed triangle
+  // Solve for the chart partials N_u, N_v from the two directional derivatives.
+  const double det = chart[0][0] * chart[1][1] - chart[0][1] * chart[1][0];
+  out.normal_u = (chart[1][1] * derivative[0] - chart[0][1] * derivative[1]) / det;
+  out.normal_v = (chart[0][0] * derivative[1] - chart[1][0] * derivative[0]) / det;
+  return out;
+}
+
+Vec3 Png1Surface::ShapeSample::normal_derivative(const Vec3& t) const noexcept {
+  const Vec3& du = sample.du;
+  const Vec3& dv = sample.dv;
+  const double g11 = dot(du, du), g12 = dot(du, dv), g22 = dot(dv, dv);
   const double det = g11 * g22 - g12 * g12;
   if (!(det > 0.0)) return Vec3{};
-  const double du = (g22 * r1 - g12 * r2) / det, dv = (g11 * r2 - g12 * r1) / det;
-  const std::array<double, 3> d = {-du - dv, du, dv};
-  const double dn = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-  if (!(dn > 0.0)) return Vec3{};
-  constexpr double step = 1e-5;  // in barycentric units
-  const double e = step / dn;
-  auto at = [&](double k) { return std::array<double, 3>{l[0] + k * e * d[0], l[1] + k * e * d[1], l[2] + k * e * d[2]}; };
-  auto inside = [](const std::array<double, 3>& x) { return x[0] >= 0.0 && x[1] >= 0.0 && x[2] >= 0.0; };
-  const auto plus = at(1), minus = at(-1);
-  if (inside(plus) && inside(minus)) return (eval(f, plus).normal - eval(f, minus).normal) / (2 * e);
-  if (inside(at(2))) return (-3.0 * s.normal + 4.0 * eval(f, plus).normal - eval(f, at(2)).normal) / (2 * e);
-  if (inside(at(-2))) return (3.0 * s.normal - 4.0 * eval(f, minus).normal + eval(f, at(-2)).normal) / (2 * e);
-  return (eval(f, plus).normal - eval(f, minus).normal) / (2 * e);
+  const double r1 = dot(du, t), r2 = dot(dv, t);
+  const double cu = (g22 * r1 - g12 * r2) / det, cv = (g11 * r2 - g12 * r1) / det;
+  return cu * normal_u + cv * normal_v;
+}
+
+Vec3 Png1Surface::normal_derivative(Face f, const std::array<double, 3>& l, const Vec3& t) const noexcept {
+  return shape(f, l).normal_derivative(t);
 }
 
 SurfacePoint map_across_edge(const HalfedgeMesh& mesh, Halfedge h, const SurfacePoint& p) noexcept {

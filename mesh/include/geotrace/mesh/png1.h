@@ -67,11 +67,22 @@ class Png1Surface {
   Vec3 position(Face f, const std::array<double, 3>& l) const noexcept;
   SurfaceSample eval(const SurfacePoint& p) const noexcept { return eval(p.face, p.bary); }
 
-  // The derivative of the unit normal along the tangent vector `t` at (f, l): the shape operator
-  // applied to t, dN/ds in the tangent ODE. `t` is first expressed in the chart (least squares
-  // against du, dv), then the normal is differenced along that chart direction: centrally with a
-  // parameter step of 1e-5 (truncation error O(1e-10) relative to the normal's third derivative,
-  // round-off ~1e-11), one-sided (second order) where a central stencil would leave the face.
+  // The sample plus the chart partials of the unit normal, N_u and N_v: enough to apply the
+  // shape operator to any tangent vector at that point.
+  struct ShapeSample {
+    SurfaceSample sample;
+    Vec3 normal_u, normal_v;
+    // dN(t): t in the chart by least squares against (du, dv), then cu N_u + cv N_v.
+    Vec3 normal_derivative(const Vec3& t) const noexcept;
+  };
+  // N_u, N_v are central differences of the analytic unit normal at a chart step of 1e-5 along
+  // two of the face's edge directions (one-sided, second order, where a central stencil would
+  // leave the face): truncation error ~1e-10 times the normal's third derivative, round-off
+  // ~1e-11. Near a corner, where the blends' second derivatives grow like 1/r, the error grows
+  // accordingly (the patch is only C1 at its corners).
+  ShapeSample shape(Face f, const std::array<double, 3>& l) const noexcept;
+  // The derivative of the unit normal along tangent vector t at (f, l): the shape operator
+  // applied to t, dN/ds in the tangent ODE.
   Vec3 normal_derivative(Face f, const std::array<double, 3>& l, const Vec3& t) const noexcept;
 
   SurfaceKind kind() const noexcept { return kind_; }
