@@ -20,8 +20,10 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 # Warnings for our own targets only (third-party headers are included as SYSTEM by their packages).
+# Options structs rely on default member initialisers and are filled with designated
+# initialisers that name only what differs, which GCC 12's -Wmissing-field-initializers flags.
 add_library(geotrace_warnings INTERFACE)
-target_compile_options(geotrace_warnings INTERFACE -Wall -Wextra -Wshadow -pedantic
+target_compile_options(geotrace_warnings INTERFACE -Wall -Wextra -Wshadow -pedantic -Wno-missing-field-initializers
                        $<$<BOOL:${GEOTRACE_WERROR}>:-Werror>)
 if(GEOTRACE_SANITIZE)
   target_compile_options(geotrace_warnings INTERFACE -fsanitize=${GEOTRACE_SANITIZE} -fno-omit-frame-pointer)

@@ -1,5 +1,6 @@
 add_library(geotrace_engine
   src/model.cpp
+  src/seed.cpp
   src/info.cpp
 )
 add_library(geotrace::engine ALIAS geotrace_engine)

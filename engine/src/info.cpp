@@ -57,6 +57,9 @@ nlohmann::json info_json(const Model& model) {
       {"normals", normal_source_name(model.normals.source)},
       {"file_has_normals", model.file_has_normals},
       {"normal_fallback_corners", model.normals.fallback_corners},
+      {"surface", model.surface.kind() == SurfaceKind::png1 ? "png1" : "pn"},
+      {"folded_corners", model.surface.folded_corners()},
+      {"crease_edges", model.surface.crease_edges()},
       {"component_details", components},
   };
 }
@@ -94,6 +97,8 @@ std::string info_text(const Model& model) {
   row("normals") << normal_source_name(model.normals.source);
   if (model.normals.fallback_corners > 0) o << " (" << model.normals.fallback_corners << " corners use the face normal)";
   o << "\n";
+  row("surface") << (model.surface.kind() == SurfaceKind::png1 ? "png1" : "pn") << " (" << model.surface.folded_corners()
+                  << " folded corners use the face normal, " << model.surface.crease_edges() << " crease edges)\n";
   row("mean edge length") << s.mean_edge_length << "\n";
   row("bbox min") << s.bbox_min.x << " " << s.bbox_min.y << " " << s.bbox_min.z << "\n";
   row("bbox max") << s.bbox_max.x << " " << s.bbox_max.y << " " << s.bbox_max.z << "\n";

@@ -20,6 +20,7 @@ Model make_model(TriangleSoup soup, const LoadOptions& options) {
                            std::all_of(soup.corner_normals.begin(), soup.corner_normals.end(),
                                        [](const Vec3& n) { return norm2(n) > 0.0; });
   model.normals = compute_corner_normals(model.mesh, soup.corner_normals, options.normals, soup.source);
+  model.surface = Png1Surface(model.mesh, model.normals, options.surface);
   return model;
 }
 

@@ -6,6 +6,7 @@
 
 #include "geotrace/mesh/build.h"
 #include "geotrace/mesh/normals.h"
+#include "geotrace/mesh/png1.h"
 #include "geotrace/mesh/soup.h"
 
 namespace geotrace {
@@ -14,6 +15,7 @@ struct LoadOptions {
   NormalSource normals = NormalSource::automatic;
   bool normalize = false;          // map into [-1,1]^3 (longest bbox side 2, centred)
   bool split_nonmanifold = false;  // split non-manifold vertices instead of rejecting them
+  SurfaceOptions surface;          // the smooth surface built over the mesh
 };
 
 struct Model {
@@ -21,11 +23,12 @@ struct Model {
   HalfedgeMesh mesh;
   BuildReport report;
   CornerNormals normals;
+  Png1Surface surface;
   bool file_has_normals = false;  // every face corner had a normal in the file
   double scale = 1.0;             // applied by LoadOptions::normalize
 };
 
-// Reads, validates, optionally normalises, builds and computes normals. Throws InputError or
+// Reads, validates, optionally normalises, builds, computes normals and the smooth surface. Throws InputError or
 // TopologyError with a one-line message.
 Model load_model(const std::string& path, const LoadOptions& options = {});
 // The same from a soup already in memory (its `source` names it in messages).

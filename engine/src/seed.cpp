@@ -1,0 +1,137 @@
+#include "geotrace/engine/seed.h"
+
+#include <charconv>
+#include <cmath>
+#include <string_view>
+#include <vector>
+
+#include "geotrace/mesh/errors.h"
+
+namespace geotrace {
+
+namespace {
+
+[[noreturn]] void bad(const std::string& text, const std::string& why) {
+  throw InputError("seed '" + text + "': " + why);
+}
+
+// "'token'" (built by appending: GCC 12 misreports `"'" + std::string(...)` under -Wrestrict).
+std::string quoted(std::string_view token) {
+  std::string s(1, '\'');
+  s.append(token);
+  s.push_back('\'');
+  return s;
+}
+
+std::vector<std::string_view> split(std::string_view s, char sep) {
+  std::vector<std::string_view> parts;
+  for (std::size_t start = 0;;) {
+    const std::size_t end = s.find(sep, start);
+    parts.push_back(s.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start));
+    if (end == std::string_view::npos) return parts;
+    start = end + 1;
+  }
+}
+
+double number(std::string_view token, const std::string& text) {
+  double x = 0.0;
+  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), x);
+  if (token.empty() || ec != std::errc() || end != token.data() + token.size())
+    bad(text, quoted(token) + " is not a number");
+  if (!std::isfinite(x)) bad(text, quoted(token) + " is not finite");
+  return x;
+}
+
+std::int64_t integer(std::string_view token, const std::string& text) {
+  std::int64_t i = 0;
+  const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), i);
+  if (token.empty() || ec != std::errc() || end != token.data() + token.size())
+    bad(text, quoted(token) + " is not an integer");
+  return i;
+}
+
+std::array<double, 3> three_numbers(std::string_view token, const std::string& text) {
+  const auto parts = split(token, ',');
+  if (parts.size() != 3) bad(text, "expected three comma-separated numbers, got " + quoted(token));
+  return {number(parts[0], text), number(parts[1], text), number(parts[2], text)};
+}
+
+}  // namespace
+
+Seed parse_seed(const std::string& text) {
+  Seed seed;
+  seed.text = text;
+  const auto parts = split(text, ':');
+  const std::string_view kind = parts[0];
+  if (kind == "v" && parts.size() == 2) {
+    seed.kind = Seed::Kind::vertex;
+    seed.ids[0] = integer(parts[1], text);
+  } else if (kind == "f" && parts.size() == 3) {
+    seed.kind = Seed::Kind::face;
+    seed.ids[0] = integer(parts[1], text);
+    seed.values = three_numbers(parts[2], text);
+  } else if (kind == "e" && parts.size() == 3) {
+    seed.kind = Seed::Kind::edge;
+    const auto ends = split(parts[1], ',');
+    if (ends.size() != 2) bad(text, "expected two vertex ids V0,V1");
+    seed.ids = {integer(ends[0], text), integer(ends[1], text)};
+    seed.values[0] = number(parts[2], text);
+  } else if (kind == "p" && parts.size() == 2) {
+    seed.kind = Seed::Kind::point;
+    seed.values = three_numbers(parts[1], text);
+  } else {
+    bad(text, "expected v:IDX, f:FACE:B0,B1,B2, e:V0,V1:T or p:X,Y,Z");
+  }
+  return seed;
+}
+
+SurfacePoint resolve_seed(const HalfedgeMesh& mesh, const Seed& seed) {
+  const std::string& text = seed.text;
+  auto check_vertex = [&](std::int64_t v) {
+    if (v < 0 || std::uint64_t(v) >= mesh.vertex_count())
+      bad(text, "vertex " + std::to_string(v) + " out of range (the mesh has " + std::to_string(mesh.vertex_count()) +
+                    " vertices)");
+    if (!mesh.is_referenced(Vertex{std::uint32_t(v)})) bad(text, "vertex " + std::to_string(v) + " is not used by any face");
+    return Vertex{std::uint32_t(v)};
+  };
+  switch (seed.kind) {
+    case Seed::Kind::vertex: {
+      const Vertex v = check_vertex(seed.ids[0]);
+      const Halfedge h = mesh.halfedge(v);
+      SurfacePoint p{mesh.face(h), {0.0, 0.0, 0.0}};
+      p.bary[mesh.corner_index(h)] = 1.0;
+      return p;
+    }
+    case Seed::Kind::face: {
+      const std::int64_t f = seed.ids[0];
+      if (f < 0 || std::uint64_t(f) >= mesh.face_count())
+        bad(text, "face " + std::to_string(f) + " out of range (the mesh has " + std::to_string(mesh.face_count()) + " faces)");
+      const auto& b = seed.values;
+      if (b[0] < -1e-9 || b[1] < -1e-9 || b[2] < -1e-9) bad(text, "barycentric coordinates must not be negative");
+      if (std::abs(b[0] + b[1] + b[2] - 1.0) > 1e-9) bad(text, "barycentric coordinates must sum to 1");
+      SurfacePoint p{Face{std::uint32_t(f)}, b};
+      double sum = 0.0;
+      for (double& x : p.bary) sum += (x = std::max(x, 0.0));
+      for (double& x : p.bary) x /= sum;
+      return p;
+    }
+    case Seed::Kind::edge: {
+      const Vertex a = check_vertex(seed.ids[0]), b = check_vertex(seed.ids[1]);
+      const double t = seed.values[0];
+      if (t < 0.0 || t > 1.0) bad(text, "edge parameter must lie in [0, 1]");
+      for (const Dart d : mesh.outgoing(a)) {
+        if (mesh.tip(d.h) != b) continue;
+        const Halfedge h = mesh.is_exterior(d.h) ? HalfedgeMesh::twin(d.h) : d.h;
+        SurfacePoint p{mesh.face(h), {0.0, 0.0, 0.0}};
+        const auto& c = mesh.corners(p.face);
+        for (int i = 0; i < 3; ++i) p.bary[i] = c[i] == a ? 1.0 - t : (c[i] == b ? t : 0.0);
+        return p;
+      }
+      bad(text, "vertices " + std::to_string(a.idx()) + " and " + std::to_string(b.idx()) + " share no edge");
+    }
+    case Seed::Kind::point: break;
+  }
+  bad(text, "a point seed needs the closest-point query");
+}
+
+}  // namespace geotrace
