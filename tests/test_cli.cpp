@@ -112,3 +112,41 @@ TEST_CASE("geotrace usage errors exit 2 with one line; --help exits 0") {
   CHECK(r.exit_code == 0);
   CHECK(r.out.find("info") != std::string::npos);
 }
+
+TEST_CASE("geotrace eval: flat point, surface point and normal; corners reproduce the mesh") {
+  const std::string path = write_obj(make_icosphere(2), "ico.obj");
+  const test::CommandResult r = run_geotrace("eval " + path + " --normals file --json --at f:3:0.2,0.3,0.5 --at f:7:0,1,0");
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j.is_array());
+  REQUIRE(j.size() == 2);
+  for (const auto& q : j)
+    for (const char* key : {"face", "bary", "flat_xyz", "surface_xyz", "normal"}) CHECK_MESSAGE(q.contains(key), key);
+  CHECK(j[0]["face"] == 3);
+  // The curved point lies (nearly) on the unit sphere, the flat one inside it.
+  double flat = 0, curved = 0, corner_gap = 0;
+  for (int k = 0; k < 3; ++k) {
+    flat += std::pow(j[0]["flat_xyz"][k].get<double>(), 2);
+    curved += std::pow(j[0]["surface_xyz"][k].get<double>(), 2);
+    corner_gap += std::abs(j[1]["flat_xyz"][k].get<double>() - j[1]["surface_xyz"][k].get<double>());
+  }
+  CHECK(std::sqrt(flat) < 0.99);
+  CHECK(std::abs(std::sqrt(curved) - 1) < 3e-4);
+  CHECK(corner_gap == 0.0);
+  const test::CommandResult one = run_geotrace("eval " + path + " --json --at f:0:1,0,0");
+  REQUIRE(one.exit_code == 0);
+  CHECK(nlohmann::json::parse(one.out).is_object());
+}
+
+TEST_CASE("geotrace eval: bad queries exit 1 with one line") {
+  const std::string mesh = test::shared_mesh("sphere.obj");
+  check_error("eval " + mesh + " --at f:1280:1,0,0", 1, "face 1280 out of range");
+  check_error("eval " + mesh + " --at f:-1:1,0,0", 1, "face -1 out of range");
+  check_error("eval " + mesh + " --at f:0:0.5,0.5,0.1", 1, "must sum to 1");
+  check_error("eval " + mesh + " --at f:0:-0.5,0.5,1", 1, "must not be negative");
+  check_error("eval " + mesh + " --at f:0:a,b,c", 1, "is not a number");
+  check_error("eval " + mesh + " --at f:0:nan,0,1", 1, "is not finite");
+  check_error("eval " + mesh + " --at f:0:1,0", 1, "three comma-separated numbers");
+  check_error("eval " + mesh + " --at v:3", 1, "expected a face point");
+  check_error("eval " + mesh, 2, "--at");
+}
