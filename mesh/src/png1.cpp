@@ -4,7 +4,9 @@
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
+#include <new>
 
 namespace geotrace {
 
@@ -47,43 +49,52 @@ bool parallel(const Vec3& a, const Vec3& b) { return norm(cross(a, b)) <= 1e-12;
 
 }  // namespace
 
+Png1Surface::Patch* Png1Surface::allocate_patches(std::size_t n) {
+  return static_cast<Patch*>(::operator new[](std::max<std::size_t>(n, 1) * sizeof(Patch), std::align_val_t(alignof(Patch))));
+}
+
+void Png1Surface::FreePatches::operator()(Patch* p) const noexcept {
+  ::operator delete[](p, std::align_val_t(alignof(Patch)));
+}
+
 Png1Surface::Png1Surface(const HalfedgeMesh& mesh, const CornerNormals& normals, const SurfaceOptions& options)
     : kind_(options.kind) {
   const std::size_t nf = mesh.face_count();
-  patches_.resize(nf);
+  face_count_ = nf;
+  patches_.reset(allocate_patches(nf));
   tbb::combinable<std::size_t> folded, creases;
   // Pass 1: the corner normals the patches use. A corner whose PN panel folds (its two tangent
   // points leave the corner on the wrong side of the normal) takes its face's flat normal, in
   // that face only; the neighbours see it below and treat the shared edge as a crease, so the
   // boundary curve stays shared.
-  std::vector<Vec3> corner_normal(3 * nf);
+  std::vector<std::uint8_t> fold(3 * nf);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf), [&](const tbb::blocked_range<std::size_t>& range) {
     for (std::size_t fi = range.begin(); fi != range.end(); ++fi) {
       const Face f{std::uint32_t(fi)};
       const auto& cv = mesh.corners(f);
       const double orientation = mesh.flipped(f) ? -1.0 : 1.0;
       const Vec3 P[3] = {mesh.position(cv[0]), mesh.position(cv[1]), mesh.position(cv[2])};
-      const Vec3 flat = orientation * normalize(cross(P[1] - P[0], P[2] - P[0]));
       for (int a = 0; a < 3; ++a) {
         const int b = (a + 1) % 3, c = (a + 2) % 3;
         const Vec3& n = normals.at(f, a);
         const double turn = orientation * dot(cross(pn_tangent(P[a], P[b], n) - P[a], pn_tangent(P[a], P[c], n) - P[a]), n);
-        const bool fold = !(turn > 0.0);
-        corner_normal[3 * fi + a] = fold ? flat : n;
-        folded.local() += fold;
+        fold[3 * fi + a] = !(turn > 0.0);
+        folded.local() += fold[3 * fi + a];
       }
     }
   });
+  // The normal a corner's patch uses: its face's own normal where the corner folds.
+  auto corner_normal = [&](Face f, int i) { return fold[3 * f.idx() + i] ? mesh.face_normal(f) : normals.at(f, i); };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf), [&](const tbb::blocked_range<std::size_t>& range) {
     for (std::size_t fi = range.begin(); fi != range.end(); ++fi) {
       const Face f{std::uint32_t(fi)};
-      Patch& p = patches_[fi];
+      Patch& p = *new (&patches_[fi]) Patch;
       const auto& cv = mesh.corners(f);
       p.orientation = mesh.flipped(f) ? -1.0 : 1.0;
       Vec3 P[3], N[3];
       for (int i = 0; i < 3; ++i) {
         P[i] = mesh.position(cv[i]);
-        N[i] = corner_normal[3 * fi + i];
+        N[i] = corner_normal(f, i);
         p.corner[i] = P[i];
       }
       const Vec3 flat = p.orientation * normalize(cross(P[1] - P[0], P[2] - P[0]));
@@ -102,7 +113,7 @@ Png1Surface::Png1Surface(const HalfedgeMesh& mesh, const CornerNormals& normals,
           const Face g = mesh.face(t);
           const int ga = mesh.corners(g)[0] == cv[a] ? 0 : (mesh.corners(g)[1] == cv[a] ? 1 : 2);
           const int gb = mesh.corners(g)[0] == cv[b] ? 0 : (mesh.corners(g)[1] == cv[b] ? 1 : 2);
-          const Vec3 ng[2] = {corner_normal[3 * g.idx() + ga], corner_normal[3 * g.idx() + gb]};
+          const Vec3 ng[2] = {corner_normal(g, ga), corner_normal(g, gb)};
           for (int e = 0; e < 2; ++e) {
             if (!parallel(ng[e], N[e == 0 ? a : b])) {
               other_storage[k][e] = ng[e];

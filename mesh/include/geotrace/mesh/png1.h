@@ -32,6 +32,8 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <new>
 #include <vector>
 
 #include "geotrace/mesh/halfedge_mesh.h"
@@ -86,7 +88,7 @@ class Png1Surface {
   Vec3 normal_derivative(Face f, const std::array<double, 3>& l, const Vec3& t) const noexcept;
 
   SurfaceKind kind() const noexcept { return kind_; }
-  std::size_t face_count() const noexcept { return patches_.size(); }
+  std::size_t face_count() const noexcept { return face_count_; }
   std::size_t folded_corners() const noexcept { return folded_corners_; }
   std::size_t crease_edges() const noexcept { return crease_edges_; }
   // True if edge k of face f (from corner k to corner k + 1) is a crease: the tangent planes of
@@ -104,7 +106,16 @@ class Png1Surface {
     double orientation;  // +1, or -1 where the input corner order runs against the face's winding
     std::uint8_t creases = 0;  // bit k: edge k (corners k, k + 1) is a crease edge
   };
-  std::vector<Patch> patches_;
+  // Raw storage, constructed patch by patch inside the parallel build so that its pages are
+  // first touched by the threads that fill them (a value-initialised vector would zero 520 B
+  // per face serially first). On a million faces the page faults of the fresh 520 MB still
+  // cost about as much as the build itself.
+  struct FreePatches {
+    void operator()(Patch* p) const noexcept;
+  };
+  static Patch* allocate_patches(std::size_t n);
+  std::unique_ptr<Patch[], FreePatches> patches_;
+  std::size_t face_count_ = 0;
   SurfaceKind kind_ = SurfaceKind::png1;
   std::size_t folded_corners_ = 0, crease_edges_ = 0;
 };
