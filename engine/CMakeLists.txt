@@ -1,6 +1,10 @@
 add_library(geotrace_engine
   src/model.cpp
   src/seed.cpp
+  src/path.cpp
+  src/trace.cpp
+  src/straightest.cpp
+  src/output.cpp
   src/info.cpp
 )
 add_library(geotrace::engine ALIAS geotrace_engine)

@@ -4,6 +4,7 @@ include(doctest)
 add_executable(geotrace_tests
   main.cpp
   support.cpp
+  reference_geodesic.cpp
   test_halfedge.cpp
   test_io_obj.cpp
   test_io_ply_off.cpp
@@ -12,6 +13,8 @@ add_executable(geotrace_tests
   test_accel.cpp
   test_cli.cpp
   test_png1.cpp
+  test_straightest.cpp
+  test_trace.cpp
 )
 target_link_libraries(geotrace_tests PRIVATE geotrace_engine doctest::doctest geotrace_warnings)
 target_compile_definitions(geotrace_tests PRIVATE

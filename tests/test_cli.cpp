@@ -1,7 +1,10 @@
 // The geotrace program, run as a user would: output shapes, exit codes, one-line errors.
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -149,4 +152,84 @@ TEST_CASE("geotrace eval: bad queries exit 1 with one line") {
   check_error("eval " + mesh + " --at f:0:1,0", 1, "three comma-separated numbers");
   check_error("eval " + mesh + " --at v:3", 1, "expected a face point");
   check_error("eval " + mesh, 2, "--at");
+}
+
+TEST_CASE("geotrace trace: JSON paths with the contract keys, every point on the mesh") {
+  const TriangleSoup ico = make_icosphere(3);
+  const std::string mesh = write_obj(ico, "ico.obj");
+  const std::string out = test::temp_dir() + "/paths.json";
+  const std::string edge = "e:" + std::to_string(ico.triangles[0][0]) + "," + std::to_string(ico.triangles[0][1]) + ":0.25";
+  const test::CommandResult r = run_geotrace("trace " + mesh + " --seed v:0 --seed f:10:0.2,0.3,0.5 --seed " + edge +
+                                             " --seed p:0,0,2 --directions 6 --length 1.7 --step 0.125h --out " + out);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.err.empty());
+  std::ifstream in(out);
+  const auto j = nlohmann::json::parse(in);
+  REQUIRE(j["paths"].size() == 24);
+  for (const auto& p : j["paths"]) {
+    for (const char* key : {"seed", "direction", "termination", "length_mesh", "length_surface", "points"})
+      CHECK_MESSAGE(p.contains(key), key);
+    CHECK(p["termination"] == "length");
+    CHECK(p["length_surface"].get<double>() == doctest::Approx(1.7));
+    CHECK(p["length_mesh"].get<double>() == doctest::Approx(1.7).epsilon(0.02));
+    for (const auto& q : p["points"])
+      for (const char* key : {"face", "bary", "xyz", "surface_xyz"}) CHECK_MESSAGE(q.contains(key), key);
+  }
+  CHECK(j["paths"][6]["seed"] == 1);
+  CHECK(j["paths"][7]["direction"] == 1);
+  // p:0,0,2 lands on the sphere's top: its paths start at z ~ 1.
+  CHECK(j["paths"][18]["points"][0]["xyz"][2].get<double>() > 0.99);
+  // No temporary file is left beside the output.
+  std::size_t files = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(std::filesystem::path(out).parent_path())) ++files;
+  CHECK(files == 1);
+}
+
+TEST_CASE("geotrace trace: CSV rows per point, OBJ polylines, straightest paths") {
+  const std::string mesh = test::shared_mesh("spot_low_resolution.obj");
+  const test::CommandResult csv = run_geotrace("trace " + mesh + " --seed v:5 --angle 0 --angle 90 --length 0.3 --format csv");
+  REQUIRE(csv.exit_code == 0);
+  CHECK(csv.out.rfind("path,seed,direction,point,face,b0,b1,b2,x,y,z,sx,sy,sz,termination\n", 0) == 0);
+  CHECK(csv.out.find("\n1,0,1,") != std::string::npos);
+  const std::string obj = test::temp_dir() + "/p.obj";
+  const test::CommandResult o = run_geotrace("trace " + mesh + " --seed v:5 --directions 3 --length 0.3 --out " + obj);
+  REQUIRE(o.exit_code == 0);
+  std::ifstream in(obj);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CHECK(std::count(text.begin(), text.end(), 'l') >= 3);
+  const test::CommandResult s =
+      run_geotrace("trace " + mesh + " --seed v:5 --dir 1,0,0 --length 0.3 --method straightest --format json");
+  REQUIRE(s.exit_code == 0);
+  const auto j = nlohmann::json::parse(s.out);
+  CHECK(j["method"] == "straightest");
+  CHECK(j["paths"][0]["termination"] == "length");
+  CHECK_FALSE(j["paths"][0]["points"][0].contains("surface_xyz"));
+}
+
+TEST_CASE("geotrace trace: bad seeds, directions and options exit with one line and write nothing") {
+  const std::string mesh = test::shared_mesh("sphere.obj");
+  const std::string dir = test::temp_dir();
+  const std::string out = dir + "/never.json";
+  auto t = [&](const std::string& args) { return "trace " + mesh + " " + args + " --out " + out; };
+  check_error(t("--seed v:642 --dir 1,0,0 --length 1"), 1, "vertex 642 out of range");
+  check_error(t("--seed v:-1 --dir 1,0,0 --length 1"), 1, "out of range");
+  check_error(t("--seed x:1 --dir 1,0,0 --length 1"), 1, "expected v:IDX");
+  check_error(t("--seed e:0,5:0.5 --dir 1,0,0 --length 1"), 1, "share no edge");
+  check_error(t("--seed v:0 --dir 0,0,0 --length 1"), 1, "direction is zero");
+  check_error(t("--seed v:0 --dir nan,0,0 --length 1"), 1, "--dir");
+  check_error(t("--seed v:0 --length 1"), 1, "exactly one of --dir, --angle or --directions");
+  check_error(t("--seed v:0 --dir 1,0,0 --length 0"), 1, "--length");
+  check_error(t("--seed v:0 --dir 1,0,0 --length nan"), 1, "--length");
+  check_error(t("--seed v:0 --dir 1,0,0 --length 1 --step 0"), 1, "--step");
+  check_error(t("--seed v:0 --dir 1,0,0 --length 1 --step -0.1h"), 1, "--step");
+  check_error(t("--seed v:0 --dir 1,0,0 --length 1 --step abc"), 1, "--step");
+  check_error(t("--seed v:0 --directions 0 --length 1"), 2, "usage error");
+  check_error(t("--seed v:0 --dir 1,0,0 --length 1 --method magic"), 2, "usage error");
+  CHECK_FALSE(std::filesystem::exists(out));
+  // A direction along the seed's normal leaves nothing tangent (exact normals: vertex 0 of the
+  // icosphere sits at (-1, t, 0) / |.|, t the golden ratio).
+  const std::string ico = write_obj(make_icosphere(1), "ico.obj");
+  check_error("trace " + ico + " --normals file --seed v:0 --dir -1,1.6180339887498949,0 --length 1", 1, "parallel");
+  check_error("trace " + test::shared_mesh("moebius.obj") + " --seed v:0 --dir 1,0,0 --length 1 --out /nonexistent-dir/x.json", 1,
+              "/nonexistent-dir/x.json: cannot write");
 }

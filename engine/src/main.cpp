@@ -5,14 +5,20 @@
 // one line on stderr.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <vector>
 #include <string>
 
 #include "geotrace/engine/info.h"
 #include "geotrace/engine/model.h"
+#include "geotrace/accel/embree_scene.h"
+#include "geotrace/engine/output.h"
 #include "geotrace/engine/seed.h"
+#include "geotrace/engine/trace.h"
+#include "geotrace/mesh/stats.h"
 #include "geotrace/mesh/errors.h"
 
 namespace {
@@ -95,6 +101,106 @@ int run_eval(const geotrace::Model& model, const std::vector<std::string>& queri
   return 0;
 }
 
+// "0.0625h" (a multiple of the mean edge length h) or an absolute length.
+double parse_step(const std::string& text, double h) {
+  const bool relative = !text.empty() && text.back() == 'h';
+  const std::string number = relative ? text.substr(0, text.size() - 1) : text;
+  std::size_t used = 0;
+  double value = 0.0;
+  try {
+    value = std::stod(number, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (number.empty() || used != number.size() || !std::isfinite(value))
+    throw geotrace::InputError("--step '" + text + "': expected a number, optionally followed by h");
+  if (!(value > 0.0)) throw geotrace::InputError("--step must be positive, got '" + text + "'");
+  return relative ? value * h : value;
+}
+
+// X,Y,Z: the syntax of a point seed's numbers.
+geotrace::Vec3 parse_vector(const std::string& text) {
+  const geotrace::Seed s = geotrace::parse_seed("p:" + text);
+  return {s.values[0], s.values[1], s.values[2]};
+}
+
+struct TraceArguments {
+  MeshArguments mesh;
+  std::vector<std::string> seeds;
+  std::vector<std::string> dirs;
+  std::vector<double> angles;
+  int directions = 0;
+  double length = 0.0;
+  std::string step = "0.0625h";
+  bool adaptive = false;
+  std::string method = "png1";
+  std::string out, format;
+};
+
+int run_trace(const TraceArguments& a) {
+  using namespace geotrace;
+  std::vector<Seed> seeds;
+  for (const std::string& s : a.seeds) seeds.push_back(parse_seed(s));
+  const int direction_kinds = (a.dirs.empty() ? 0 : 1) + (a.angles.empty() ? 0 : 1) + (a.directions > 0 ? 1 : 0);
+  if (direction_kinds != 1) throw InputError("give exactly one of --dir, --angle or --directions");
+  std::vector<Vec3> dirs;
+  for (const std::string& d : a.dirs) {
+    Vec3 v;
+    try {
+      v = parse_vector(d);
+    } catch (const InputError&) {
+      throw InputError("--dir '" + d + "': expected three finite numbers X,Y,Z");
+    }
+    if (!(norm(v) > 0.0)) throw InputError("--dir '" + d + "': the direction is zero");
+    dirs.push_back(v);
+  }
+  for (double angle : a.angles)
+    if (!std::isfinite(angle)) throw InputError("--angle must be finite");
+  if (!(a.length > 0.0) || !std::isfinite(a.length)) throw InputError("--length must be a positive finite number");
+  const OutputFormat format = !a.format.empty() ? parse_output_format(a.format)
+                              : !a.out.empty()  ? format_from_path(a.out)
+                                                : OutputFormat::json;
+  const Method method = a.method == "straightest" ? Method::straightest : Method::png1;
+
+  const Model model = a.mesh.load();
+  const double h = compute_stats(model.mesh).mean_edge_length;
+  TraceOptions options;
+  options.length = a.length;
+  options.step = parse_step(a.step, h);
+  options.adaptive = a.adaptive;
+
+  std::vector<SurfacePoint> starts;
+  for (const Seed& seed : seeds) {
+    if (seed.kind != Seed::Kind::point) {
+      starts.push_back(resolve_seed(model.mesh, seed));
+      continue;
+    }
+    const auto hit = model.scene->closest_point({seed.values[0], seed.values[1], seed.values[2]});
+    if (!hit) throw InputError("seed '" + seed.text + "': no closest point on the mesh");
+    starts.push_back(SurfacePoint{Face{hit->face}, hit->bary});
+  }
+
+  std::vector<TracedPath> paths;
+  for (std::size_t i = 0; i < starts.size(); ++i) {
+    std::vector<Vec3> start_dirs = dirs;
+    for (double angle : a.angles) start_dirs.push_back(direction_at_angle(model, starts[i], angle));
+    for (int k = 0; k < a.directions; ++k) start_dirs.push_back(direction_at_angle(model, starts[i], 360.0 * k / a.directions));
+    for (std::size_t j = 0; j < start_dirs.size(); ++j) {
+      const Vec3 n = model.surface.eval(starts[i]).normal;
+      const Vec3 t = start_dirs[j] - dot(start_dirs[j], n) * n;
+      if (!(norm(t) > 1e-9 * norm(start_dirs[j])))
+        throw InputError("seed '" + seeds[i].text + "': the direction is parallel to the surface normal there");
+      paths.push_back({i, j, normalize(t), trace(model, method, starts[i], start_dirs[j], options)});
+    }
+  }
+  const OutputInfo info{model.path, a.method, options.length, options.step, method == Method::png1};
+  if (a.out.empty())
+    write_paths(std::cout, format, info, paths);
+  else
+    write_file_atomically(a.out, [&](std::ostream& o) { write_paths(o, format, info, paths); });
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -116,6 +222,26 @@ int main(int argc, char** argv) {
   eval->add_option("--at", eval_at, "A face point f:FACE:B0,B1,B2 (repeatable)")->required();
   eval->add_flag("--json", eval_json, "Print a JSON object (an array for several --at)");
 
+  TraceArguments trace_args;
+  CLI::App* trace = app.add_subcommand("trace", "Trace geodesics from seeds in given directions");
+  trace_args.mesh.add_to(*trace);
+  trace->add_option("--seed", trace_args.seeds, "Start point: v:IDX, f:FACE:B0,B1,B2, e:V0,V1:T or p:X,Y,Z (repeatable)")
+      ->required();
+  trace->add_option("--dir", trace_args.dirs, "Direction X,Y,Z, projected into the tangent plane (repeatable)");
+  trace->add_option("--angle", trace_args.angles, "Direction as an angle in degrees from the reference direction (repeatable)");
+  trace->add_option("--directions", trace_args.directions, "N evenly spaced directions per seed")
+      ->check(CLI::PositiveNumber);
+  trace->add_option("--length", trace_args.length, "Arc length L of every path")->required();
+  trace->add_option("--step", trace_args.step, "Step: a multiple of the mean edge length h (0.0625h) or absolute")
+      ->capture_default_str();
+  trace->add_flag("--adaptive", trace_args.adaptive, "Adapt the step to the change of the normal (seed paper 6.3)");
+  trace->add_option("--method", trace_args.method, "png1 (smooth surface, RK4) or straightest (flat mesh baseline)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"png1", "straightest"}));
+  trace->add_option("--out", trace_args.out, "Output file (default: standard output)");
+  trace->add_option("--format", trace_args.format, "json, csv or obj (default: from --out's extension, else json)")
+      ->check(CLI::IsMember({"json", "csv", "obj"}));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -136,6 +262,8 @@ int main(int argc, char** argv) {
     } else if (eval->parsed()) {
       for (const std::string& q : eval_at) geotrace::parse_seed(q);  // bad syntax fails before loading
       run_eval(eval_mesh.load(), eval_at, eval_json);
+    } else if (trace->parsed()) {
+      run_trace(trace_args);
     }
     std::cout.flush();
     if (!std::cout) return report("error", "cannot write to standard output", exit_input_error);

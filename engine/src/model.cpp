@@ -21,6 +21,10 @@ Model make_model(TriangleSoup soup, const LoadOptions& options) {
                                        [](const Vec3& n) { return norm2(n) > 0.0; });
   model.normals = compute_corner_normals(model.mesh, soup.corner_normals, options.normals, soup.source);
   model.surface = Png1Surface(model.mesh, model.normals, options.surface);
+  std::vector<std::array<std::uint32_t, 3>> triangles(model.mesh.face_count());
+  for (std::size_t f = 0; f < triangles.size(); ++f)
+    for (int i = 0; i < 3; ++i) triangles[f][i] = model.mesh.corners(Face{std::uint32_t(f)})[i].idx();
+  model.scene.emplace(model.mesh.positions(), triangles);
   return model;
 }
 

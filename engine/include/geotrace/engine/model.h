@@ -2,8 +2,10 @@
 // reported, and the per-corner normals.
 #pragma once
 
+#include <optional>
 #include <string>
 
+#include "geotrace/accel/embree_scene.h"
 #include "geotrace/mesh/build.h"
 #include "geotrace/mesh/normals.h"
 #include "geotrace/mesh/png1.h"
@@ -24,6 +26,8 @@ struct Model {
   BuildReport report;
   CornerNormals normals;
   Png1Surface surface;
+  // Embree's BVH over the flat mesh: projection onto M, closest points for p: seeds, rays.
+  std::optional<TriangleScene> scene;
   bool file_has_normals = false;  // every face corner had a normal in the file
   double scale = 1.0;             // applied by LoadOptions::normalize
 };

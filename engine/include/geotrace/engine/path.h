@@ -1,0 +1,57 @@
+// A traced geodesic: its points on the flat mesh M (and on the smooth surface M-hat), how it
+// ended and its lengths. Shared by every tracing method.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "geotrace/mesh/surface_point.h"
+#include "geotrace/mesh/vec3.h"
+
+namespace geotrace {
+
+// Why a path ended. Every path ends with exactly one of these; none loops forever.
+enum class Termination {
+  length,     // the requested arc length was reached (the last step lands exactly on it)
+  boundary,   // the path reached the mesh boundary; its last point lies on a boundary edge
+  max_steps,  // the step / face-visit guard was hit
+  degenerate, // the step could not be computed (see GeodesicPath::message)
+};
+const char* to_string(Termination t) noexcept;
+
+struct PathPoint {
+  SurfacePoint point;  // face and barycentrics (input corner order) on M
+  Vec3 xyz;            // the point on the flat mesh M
+  // The corresponding point on M-hat (equal to xyz for flat methods). For a crossing point of
+  // the png1 polyline (inserted where the path on M crosses an edge or passes a vertex) it is
+  // the patch point at the same face coordinates, not a point of the traced M-hat curve.
+  Vec3 surface_xyz;
+  bool crossing = false;  // an inserted edge or vertex crossing, not a step of the method
+};
+
+struct GeodesicPath {
+  // A polyline on M: consecutive points lie in one common face (every edge crossing and vertex
+  // passage is a point of its own), so every segment lies on the mesh.
+  std::vector<PathPoint> points;
+  Termination termination = Termination::length;
+  std::string message;          // why, for Termination::degenerate
+  double length_mesh = 0.0;     // length of the polyline on M
+  double length_surface = 0.0;  // arc length travelled on M-hat (length_mesh for flat methods)
+  std::size_t steps = 0;        // integration steps (png1) or faces crossed (straightest)
+};
+
+enum class Projection {
+  normal,      // foot of the M-hat point along the M-hat normal (Embree ray, then the one-ring)
+  parametric,  // the flat point with the same face and barycentrics
+};
+
+struct TraceOptions {
+  double length = 1.0;        // arc length L to trace, > 0
+  double step = 0.0;          // step delta on M-hat (absolute), > 0; unused by straightest
+  bool adaptive = false;      // the seed paper's adaptive step (§6.3)
+  std::size_t max_steps = 0;  // guard; 0 = 4 ceil(L / delta) + 1000 (straightest: faces visited)
+  Projection projection = Projection::normal;  // png1: how M-hat points map onto M
+};
+
+}  // namespace geotrace

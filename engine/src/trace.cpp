@@ -1,0 +1,642 @@
+#include "geotrace/engine/trace.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "geotrace/engine/straightest.h"
+#include "geotrace/mesh/errors.h"
+
+namespace geotrace {
+
+namespace {
+
+using Bary = std::array<double, 3>;
+
+// Barycentric tolerance: a coordinate above -inside_tolerance counts as inside the face (and is
+// clamped to 0), one below 1e-10 next to a crossing marks a vertex.
+constexpr double inside_tolerance = 1e-12;
+constexpr double vertex_tolerance = 1e-10;
+
+Vec3 flat_point(const HalfedgeMesh& mesh, const SurfacePoint& p) {
+  const auto& c = mesh.corners(p.face);
+  return p.bary[0] * mesh.position(c[0]) + p.bary[1] * mesh.position(c[1]) + p.bary[2] * mesh.position(c[2]);
+}
+
+// (du, dv) with du * S_u + dv * S_v closest to t, as a barycentric displacement.
+Bary chart_displacement(const SurfaceSample& s, const Vec3& t) {
+  const double g11 = dot(s.du, s.du), g12 = dot(s.du, s.dv), g22 = dot(s.dv, s.dv);
+  const double det = g11 * g22 - g12 * g12;
+  if (!(det > 0.0)) return {0.0, 0.0, 0.0};
+  const double r1 = dot(s.du, t), r2 = dot(s.dv, t);
+  const double du = (g22 * r1 - g12 * r2) / det, dv = (g11 * r2 - g12 * r1) / det;
+  return {-du - dv, du, dv};
+}
+
+Vec3 chart_vector(const SurfaceSample& s, const Bary& d) { return d[1] * s.du + d[2] * s.dv; }
+
+void clamp_to_face(Bary& l) {
+  double sum = 0.0;
+  for (double& x : l) sum += (x = std::max(x, 0.0));
+  for (double& x : l) x /= sum;
+}
+
+// The tangent component of v at a point with unit normal n.
+Vec3 tangential(const Vec3& v, const Vec3& n) { return v - dot(v, n) * n; }
+
+// Barycentric coordinates of point p (in or near the plane of triangle a, b, c).
+Bary barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 e1 = b - a, e2 = c - a, d = p - a;
+  const double d11 = dot(e1, e1), d12 = dot(e1, e2), d22 = dot(e2, e2), r1 = dot(d, e1), r2 = dot(d, e2);
+  const double det = d11 * d22 - d12 * d12;
+  const double u = (d22 * r1 - d12 * r2) / det, v = (d11 * r2 - d12 * r1) / det;
+  return {1 - u - v, u, v};
+}
+
+// The vertices faces f and g share (up to three, for two faces on the same three vertices).
+int shared_vertices(const HalfedgeMesh& mesh, Face f, Face g, Vertex out[3]) {
+  int n = 0;
+  for (Vertex v : mesh.corners(f))
+    for (Vertex w : mesh.corners(g))
+      if (v == w) out[n++] = v;
+  return n;
+}
+
+int corner_of(const HalfedgeMesh& mesh, Face f, Vertex v) {
+  const auto& c = mesh.corners(f);
+  return c[0] == v ? 0 : (c[1] == v ? 1 : 2);
+}
+
+// Crossing i is labelled with the face the walk left there, so the faces visited are
+// c[first].face, c[first + 1].face, ..., then `last`. Where a face is visited twice, the
+// crossings in between are a detour of the Newton iterates: drop them, so that the recorded
+// crossings form a simple walk from the start face to the end face.
+void drop_detours(std::vector<SurfacePoint>& c, std::size_t first, Face last) {
+  for (std::size_t i = first; i < c.size(); ++i) {
+    if (c[i].face == last) {
+      c.erase(c.begin() + std::ptrdiff_t(i), c.end());
+      return;
+    }
+    for (std::size_t j = c.size(); j-- > i + 1;)
+      if (c[j].face == c[i].face) {
+        c.erase(c.begin() + std::ptrdiff_t(i), c.begin() + std::ptrdiff_t(j));
+        break;
+      }
+  }
+}
+
+class Png1Tracer {
+ public:
+  Png1Tracer(const Model& model, const TraceOptions& options) : model_(model), mesh_(model.mesh), surface_(model.surface), options_(options) {}
+
+  GeodesicPath run(const SurfacePoint& start, const Vec3& direction);
+
+ private:
+  enum class Section { ok, boundary, failed };
+
+  // The point of M-hat in the plane through x with normal b at chord distance delta from x, on
+  // the side of t, found by Newton from `at`. Returns it in `at`. Records the edge and vertex
+  // crossings between the start and the solution in `crossings` when given.
+  Section section(SurfacePoint& at, const Vec3& x, const Vec3& t, const Vec3& b, double delta,
+                  std::vector<SurfacePoint>* crossings) const;
+
+  // Moves `at` towards `target` (barycentrics of at.face). Stops at the first edge crossed and
+  // moves into the neighbouring face there; `towards` is the 3D direction of travel, for
+  // choosing the face at a vertex. Returns false when the move would leave the mesh (the point
+  // then lies on the boundary edge or vertex it would leave through).
+  bool advance(SurfacePoint& at, const Bary& target, std::vector<SurfacePoint>* crossings) const;
+
+  // The point of M for the M-hat point x-hat with unit normal n, which lies on the patch of
+  // `on_patch`: the foot along the normal (Embree rays both ways, accepting only faces of the
+  // patch face's one-ring, then a direct search of that one-ring), else the parametric point.
+  SurfacePoint project(const SurfacePoint& on_patch, const Vec3& xhat, const Vec3& n) const;
+
+  // Appends to the path the polyline on M from `from` (the last point so far) to `to`: straight
+  // in the unfolded chain of faces `faces` (from.face ... to.face, consecutive faces sharing an
+  // edge or a vertex), with a point at every edge crossed (clamped to a vertex where the line
+  // leaves the chain) and at every vertex the chain passes through.
+  void connect(const SurfacePoint& from, const SurfacePoint& to, std::vector<Face>& faces,
+               const std::function<void(const SurfacePoint&, bool)>& push) const;
+
+  // Slides a point on an edge of its face along that edge into the plane (p - x).b = 0.
+  void onto_plane_along_edge(SurfacePoint& at, const Vec3& x, const Vec3& b) const;
+
+  // The face of v's fan whose tangent wedge at v holds direction w, as a surface point at v.
+  // False if none does (w leaves the mesh through a boundary vertex).
+  bool enter_fan(Vertex v, const Vec3& w, SurfacePoint& at) const;
+
+  // The RK4 right-hand side at a stage point: -((dN(T).T) N with T projected into its plane.
+  Vec3 rhs(const Png1Surface::ShapeSample& shape, const Vec3& t) const {
+    const Vec3 n = shape.sample.normal;
+    const Vec3 tp = normalize(tangential(t, n));
+    return -dot(shape.normal_derivative(tp), tp) * n;
+  }
+
+  const Model& model_;
+  mutable std::vector<Face> fan_;  // scratch of connect()
+  const HalfedgeMesh& mesh_;
+  const Png1Surface& surface_;
+  TraceOptions options_;
+};
+
+SurfacePoint Png1Tracer::project(const SurfacePoint& on_patch, const Vec3& xhat, const Vec3& n) const {
+  if (options_.projection == Projection::parametric) return on_patch;
+  const Face f = on_patch.face;
+  auto in_one_ring = [&](Face g) {
+    Vertex common[3];
+    return shared_vertices(mesh_, f, g, common) > 0;
+  };
+  const double gap = norm(xhat - flat_point(mesh_, on_patch));
+  const double reach = 4.0 * gap + 1e-9 * (norm(xhat) + 1.0);
+  std::optional<SurfacePoint> best;
+  double best_t = 1e300;
+  if (model_.scene) {
+    for (double sign : {-1.0, 1.0}) {
+      const auto hit = model_.scene->intersect(xhat, sign * n, 0.0, reach);
+      if (hit && hit->t < best_t && in_one_ring(Face{hit->face})) {
+        best_t = hit->t;
+        best = SurfacePoint{Face{hit->face}, hit->bary};
+      }
+    }
+  }
+  if (!best) {  // the seed paper's local rule: the foot along the normal in a nearby face
+    for (Vertex v : mesh_.corners(f))
+      for (const Dart d : mesh_.faces_around(v)) {
+        const Face g = mesh_.face(d.h);
+        const auto& c = mesh_.corners(g);
+        const Vec3 a = mesh_.position(c[0]), ng = mesh_.face_normal(g);
+        const double denom = dot(n, ng);
+        if (!(std::abs(denom) > 1e-12)) continue;
+        const double t = dot(a - xhat, ng) / denom;
+        if (!(std::abs(t) <= reach) || std::abs(t) >= best_t) continue;
+        Bary l = barycentric(xhat + t * n, a, mesh_.position(c[1]), mesh_.position(c[2]));
+        if (std::min({l[0], l[1], l[2]}) < -1e-12) continue;
+        clamp_to_face(l);
+        best_t = std::abs(t);
+        best = SurfacePoint{g, l};
+      }
+  }
+  if (!best) return on_patch;
+  clamp_to_face(best->bary);
+  return *best;
+}
+
+void Png1Tracer::connect(const SurfacePoint& from, const SurfacePoint& to, std::vector<Face>& faces,
+                         const std::function<void(const SurfacePoint&, bool)>& push) const {
+  // Make the chain run from from.face to to.face.
+  const auto first = std::find(faces.rbegin(), faces.rend(), from.face);
+  if (first != faces.rend())
+    faces.erase(faces.begin(), first.base() - 1);
+  else
+    faces.insert(faces.begin(), from.face);
+  const auto last = std::find(faces.begin(), faces.end(), to.face);
+  if (last != faces.end())
+    faces.erase(last + 1, faces.end());
+  else
+    faces.push_back(to.face);
+
+  // Where consecutive faces share only a vertex, put the faces of that vertex's fan between
+  // them (the shorter way round), so that the chain is joined by edges and can be unfolded.
+  for (std::size_t j = 0; j + 1 < faces.size(); ++j) {
+    Vertex common[3];
+    if (shared_vertices(mesh_, faces[j], faces[j + 1], common) != 1) continue;
+    fan_.clear();
+    for (const Dart d : mesh_.faces_around(common[0])) fan_.push_back(mesh_.face(d.h));
+    const auto i0 = std::size_t(std::find(fan_.begin(), fan_.end(), faces[j]) - fan_.begin());
+    const auto i1 = std::size_t(std::find(fan_.begin(), fan_.end(), faces[j + 1]) - fan_.begin());
+    const std::size_t n = fan_.size();
+    if (i0 == n || i1 == n || fan_.size() > 64) continue;
+    // A closed fan can be walked either way; an open one (boundary vertex) only along the fan.
+    const bool closed = !mesh_.is_boundary(common[0]);
+    const std::size_t forward = (i1 + n - i0) % n, backward = (i0 + n - i1) % n;
+    const bool go_forward = closed ? forward <= backward : i1 > i0;
+    std::vector<Face> between;
+    for (std::size_t k = 1; k < (go_forward ? forward : backward); ++k)
+      between.push_back(fan_[go_forward ? (i0 + k) % n : (i0 + n - k) % n]);
+    faces.insert(faces.begin() + std::ptrdiff_t(j + 1), between.begin(), between.end());
+    j += between.size();
+  }
+
+  // Sub-chains joined through shared edges, split where consecutive faces still share only a
+  // vertex (the walk then passes through that vertex).
+  SurfacePoint start = from;
+  std::size_t begin = 0;
+  struct Placed {
+    Vertex v[3];
+    double x[3], y[3];
+  };
+  std::vector<Placed> placed;
+  for (std::size_t end = 0; end < faces.size(); ++end) {
+    Vertex common[3];
+    const bool chain_ends = end + 1 == faces.size();
+    const int shared = chain_ends ? 0 : shared_vertices(mesh_, faces[end], faces[end + 1], common);
+    if (!chain_ends && shared >= 2) continue;
+    // faces[begin .. end] are joined by edges; the line runs from `start` to `stop`.
+    SurfacePoint stop = to;
+    if (!chain_ends) {
+      stop = SurfacePoint{faces[end], {0.0, 0.0, 0.0}};
+      stop.bary[corner_of(mesh_, faces[end], common[0])] = 1.0;
+    }
+    // Unfold: the first face in its own plane, each next one rotated about the shared edge.
+    placed.clear();
+    {
+      const auto& c = mesh_.corners(faces[begin]);
+      const Vec3 p0 = mesh_.position(c[0]), e = normalize(mesh_.position(c[1]) - p0);
+      const Vec3 nrm = normalize(cross(mesh_.position(c[1]) - p0, mesh_.position(c[2]) - p0)), perp = cross(nrm, e);
+      Placed q;
+      for (int i = 0; i < 3; ++i) {
+        q.v[i] = c[i];
+        q.x[i] = dot(mesh_.position(c[i]) - p0, e);
+        q.y[i] = dot(mesh_.position(c[i]) - p0, perp);
+      }
+      placed.push_back(q);
+    }
+    for (std::size_t j = begin + 1; j <= end; ++j) {
+      const Placed& prev = placed.back();
+      Vertex two[3];
+      shared_vertices(mesh_, faces[j - 1], faces[j], two);
+      int iu = 0, iw = 0, io = 0;
+      for (int i = 0; i < 3; ++i) {
+        if (prev.v[i] == two[0]) iu = i;
+        if (prev.v[i] == two[1]) iw = i;
+      }
+      io = 3 - iu - iw;
+      const auto& c = mesh_.corners(faces[j]);
+      Placed q;
+      const Vec3 pu = mesh_.position(two[0]), pw = mesh_.position(two[1]);
+      const double ex = prev.x[iw] - prev.x[iu], ey = prev.y[iw] - prev.y[iu], len = std::hypot(ex, ey);
+      const double ux = ex / len, uy = ey / len;
+      // The side of the edge the previous face lies on; the new face goes to the other side.
+      const double side = (prev.x[io] - prev.x[iu]) * -uy + (prev.y[io] - prev.y[iu]) * ux > 0 ? -1.0 : 1.0;
+      for (int i = 0; i < 3; ++i) {
+        q.v[i] = c[i];
+        const Vec3 pz = mesh_.position(c[i]);
+        const double du = norm(pz - pu), dw = norm(pz - pw);
+        const double along = (du * du - dw * dw + len * len) / (2 * len);
+        const double across = side * std::sqrt(std::max(du * du - along * along, 0.0));
+        q.x[i] = prev.x[iu] + along * ux - across * uy;
+        q.y[i] = prev.y[iu] + along * uy + across * ux;
+      }
+      placed.push_back(q);
+    }
+    auto planar = [&](const Placed& q, const SurfacePoint& p, double& x, double& y) {
+      const auto& c = mesh_.corners(p.face);
+      x = y = 0.0;
+      for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 3; ++k)
+          if (q.v[k] == c[i]) x += p.bary[i] * q.x[k], y += p.bary[i] * q.y[k];
+    };
+    double ax, ay, bx, by;
+    planar(placed.front(), start, ax, ay);
+    planar(placed.back(), stop, bx, by);
+    for (std::size_t j = begin; j < end; ++j) {
+      Vertex two[3];
+      shared_vertices(mesh_, faces[j], faces[j + 1], two);
+      const Placed& q = placed[j - begin];
+      int iu = 0, iw = 0;
+      for (int i = 0; i < 3; ++i) {
+        if (q.v[i] == two[0]) iu = i;
+        if (q.v[i] == two[1]) iw = i;
+      }
+      // Line a -> b against edge u -> w: a + lambda (b - a) = u + s (w - u).
+      const double dx = bx - ax, dy = by - ay, ex = q.x[iw] - q.x[iu], ey = q.y[iw] - q.y[iu];
+      const double det = ex * dy - ey * dx;
+      double sparam;
+      if (std::abs(det) > 1e-9 * std::hypot(ex, ey) * std::hypot(dx, dy)) {
+        sparam = ((ax - q.x[iu]) * dy - (ay - q.y[iu]) * dx) / det;
+      } else {  // the line runs along the edge: cross it where the segment's midpoint projects
+        const double mx = 0.5 * (ax + bx) - q.x[iu], my = 0.5 * (ay + by) - q.y[iu];
+        sparam = (mx * ex + my * ey) / std::max(ex * ex + ey * ey, 1e-300);
+      }
+      sparam = std::clamp(sparam, 0.0, 1.0);
+      SurfacePoint p{faces[j], {0.0, 0.0, 0.0}};
+      p.bary[corner_of(mesh_, faces[j], two[0])] = 1.0 - sparam;
+      p.bary[corner_of(mesh_, faces[j], two[1])] = sparam;
+      push(p, true);
+    }
+    if (!chain_ends) push(stop, true);
+    start = SurfacePoint{faces[end + (chain_ends ? 0 : 1)], {0.0, 0.0, 0.0}};
+    if (!chain_ends) start.bary[corner_of(mesh_, faces[end + 1], common[0])] = 1.0;
+    begin = end + 1;
+  }
+  push(to, false);
+}
+
+void Png1Tracer::onto_plane_along_edge(SurfacePoint& at, const Vec3& x, const Vec3& b) const {
+  int zero = -1;
+  for (int k = 0; k < 3; ++k)
+    if (at.bary[k] <= 0.0) zero = k;
+  if (zero < 0) return;
+  const int i0 = (zero + 1) % 3, i1 = (zero + 2) % 3;
+  if (at.bary[i0] <= 0.0 || at.bary[i1] <= 0.0) return;  // at a vertex: nothing to slide
+  double t = at.bary[i1];
+  for (int it = 0; it < 30; ++it) {
+    Bary l{0.0, 0.0, 0.0};
+    l[i0] = 1 - t;
+    l[i1] = t;
+    const SurfaceSample s = surface_.eval(at.face, l);
+    Bary d{0.0, 0.0, 0.0};
+    d[i0] = -1.0;
+    d[i1] = 1.0;
+    const double f = dot(s.position - x, b), df = dot(chart_vector(s, d), b);
+    if (!(std::abs(df) > 0.0)) break;
+    const double next = std::clamp(t - f / df, 0.0, 1.0);
+    if (std::abs(next - t) < 1e-15) break;
+    t = next;
+  }
+  at.bary = {0.0, 0.0, 0.0};
+  at.bary[i0] = 1 - t;
+  at.bary[i1] = t;
+}
+
+bool Png1Tracer::enter_fan(Vertex v, const Vec3& w, SurfacePoint& at) const {
+  double best_score = -1e300;
+  SurfacePoint best;
+  for (const Dart d : mesh_.faces_around(v)) {
+    const Face g = mesh_.face(d.h);
+    const int c = mesh_.corner_index(d.h);
+    Bary corner{0.0, 0.0, 0.0};
+    corner[c] = 1.0;
+    const SurfaceSample s = surface_.eval(g, corner);
+    // The wedge's edge directions at the corner, toward the face's two other corners.
+    Bary d1{0, 0, 0}, d2{0, 0, 0};
+    d1[c] = d2[c] = -1.0;
+    d1[(c + 1) % 3] = 1.0;
+    d2[(c + 2) % 3] = 1.0;
+    const Vec3 e1 = chart_vector(s, d1), e2 = chart_vector(s, d2);
+    // w = alpha e1 + beta e2 in the tangent plane.
+    const double a11 = dot(e1, e1), a12 = dot(e1, e2), a22 = dot(e2, e2);
+    const double det = a11 * a22 - a12 * a12;
+    if (!(det > 0.0)) continue;
+    const double r1 = dot(e1, w), r2 = dot(e2, w);
+    const double alpha = (a22 * r1 - a12 * r2) / det, beta = (a11 * r2 - a12 * r1) / det;
+    const double score = std::min(alpha, beta) / std::max(std::abs(alpha) + std::abs(beta), 1e-300);
+    if (score > best_score) {
+      best_score = score;
+      best = SurfacePoint{g, corner};
+    }
+  }
+  if (!best.face.valid()) return false;
+  // A direction outside every wedge leaves the mesh there (a boundary vertex); inside, numerical
+  // gaps between wedges are closed by taking the best-fitting face.
+  if (best_score < -1e-9 && mesh_.is_boundary(v)) return false;
+  at = best;
+  return true;
+}
+
+bool Png1Tracer::advance(SurfacePoint& at, const Bary& target, std::vector<SurfacePoint>* crossings) const {
+  if (std::min({target[0], target[1], target[2]}) >= -inside_tolerance) {
+    at.bary = target;
+    clamp_to_face(at.bary);
+    return true;
+  }
+  // First exit along the segment at.bary -> target.
+  double t_exit = 1.0;
+  int k_exit = -1;
+  for (int k = 0; k < 3; ++k) {
+    if (target[k] >= -inside_tolerance) continue;
+    const double tk = at.bary[k] <= 0.0 ? 0.0 : at.bary[k] / (at.bary[k] - target[k]);
+    if (tk < t_exit || k_exit < 0) t_exit = tk, k_exit = k;
+  }
+  Bary q;
+  for (int k = 0; k < 3; ++k) q[k] = at.bary[k] + t_exit * (target[k] - at.bary[k]);
+  q[k_exit] = 0.0;
+  clamp_to_face(q);
+  const Face f = at.face;
+  const SurfaceSample s = surface_.eval(f, q);
+  Bary delta;
+  for (int k = 0; k < 3; ++k) delta[k] = target[k] - q[k];
+  const Vec3 w = chart_vector(s, delta);
+  const auto& corners = mesh_.corners(f);
+  // Through a vertex?
+  for (int c = 0; c < 3; ++c) {
+    if (q[(c + 1) % 3] > vertex_tolerance || q[(c + 2) % 3] > vertex_tolerance) continue;
+    // q is at corner c (its other two coordinates are ~0).
+    SurfacePoint next;
+    at = SurfacePoint{f, {0.0, 0.0, 0.0}};
+    at.bary[c] = 1.0;
+    if (!enter_fan(corners[c], w, next)) return false;
+    if (crossings) crossings->push_back(at);
+    at = next;
+    return true;
+  }
+  // Through the edge opposite corner k_exit.
+  const Vertex va = corners[(k_exit + 1) % 3], vb = corners[(k_exit + 2) % 3];
+  Halfedge h;
+  for (int i = 0; i < 3; ++i) {
+    const Halfedge hi = mesh_.corner_halfedge(f, i);
+    const Vertex t0 = mesh_.tail(hi), t1 = mesh_.tip(hi);
+    if ((t0 == va && t1 == vb) || (t0 == vb && t1 == va)) h = hi;
+  }
+  at.bary = q;
+  if (mesh_.is_exterior(HalfedgeMesh::twin(h))) return false;
+  if (crossings) crossings->push_back(at);
+  at = map_across_edge(mesh_, h, at);
+  return true;
+}
+
+Png1Tracer::Section Png1Tracer::section(SurfacePoint& at, const Vec3& x, const Vec3& t, const Vec3& b, double delta,
+                                        std::vector<SurfacePoint>* crossings) const {
+  const std::size_t first_crossing = crossings ? crossings->size() : 0;
+  // Initial guess: walk the tangent displacement delta * t across the patches, a chart step at
+  // a time (each hop aims at x + delta t from where the last one stopped).
+  const Vec3 aim = x + delta * t;
+  for (int hop = 0;; ++hop) {
+    if (hop == 64) return Section::failed;
+    const SurfaceSample s = surface_.eval(at);
+    const Bary d = chart_displacement(s, tangential(aim - s.position, s.normal));
+    const Bary target{at.bary[0] + d[0], at.bary[1] + d[1], at.bary[2] + d[2]};
+    const bool stays = std::min({target[0], target[1], target[2]}) >= -inside_tolerance;
+    if (!advance(at, target, crossings)) return Section::boundary;
+    if (stays) break;
+  }
+  int boundary_hits = 0;
+  for (int iteration = 0; iteration < 100; ++iteration) {
+    const SurfaceSample s = surface_.eval(at);
+    const Vec3 r = s.position - x;
+    const double f1 = dot(r, b), f2 = dot(r, r) - delta * delta;
+    // Converged to round-off: coordinates of size |x| carry errors of ~1e-16 |x|.
+    const double scale = norm(x) + delta;
+    if (std::abs(f1) <= 1e-14 * scale && std::abs(f2) <= 4e-15 * scale * delta) {
+      if (!(dot(r, t) > 0.0)) return Section::failed;
+      if (crossings) drop_detours(*crossings, first_crossing, at.face);
+      return Section::ok;
+    }
+    const double j11 = dot(s.du, b), j12 = dot(s.dv, b), j21 = 2 * dot(r, s.du), j22 = 2 * dot(r, s.dv);
+    const double det = j11 * j22 - j12 * j21;
+    if (!(std::abs(det) > 0.0) || !std::isfinite(det)) return Section::failed;
+    double du = -(j22 * f1 - j12 * f2) / det, dv = -(j11 * f2 - j21 * f1) / det;
+    // Damping: never more than half a face per iteration.
+    const double size = std::abs(du) + std::abs(dv);
+    if (size > 0.5) du *= 0.5 / size, dv *= 0.5 / size;
+    const Bary target{at.bary[0] - du - dv, at.bary[1] + du, at.bary[2] + dv};
+    const SurfacePoint before = at;
+    if (!advance(at, target, crossings)) {
+      // Pushed against the boundary: twice in a row means the plane leaves the mesh there.
+      if (++boundary_hits >= 2 || before.bary == at.bary) {
+        onto_plane_along_edge(at, x, b);
+        if (crossings) drop_detours(*crossings, first_crossing, at.face);
+        return Section::boundary;
+      }
+    } else {
+      boundary_hits = 0;
+    }
+    if (crossings && crossings->size() - first_crossing > 256) return Section::failed;
+  }
+  return Section::failed;
+}
+
+GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
+  GeodesicPath path;
+  const double total = options_.length;
+  const double delta0 = options_.step;
+  const std::size_t max_steps =
+      options_.max_steps > 0 ? options_.max_steps : std::size_t(4 * std::ceil(total / delta0)) + 1000;
+
+  SurfacePoint at = start;
+  clamp_to_face(at.bary);
+  Png1Surface::ShapeSample shape = surface_.shape(at.face, at.bary);
+  Vec3 x = shape.sample.position;
+  Vec3 t = normalize(tangential(direction, shape.sample.normal));
+  // Appends a point of M; `surface` is its M-hat point (crossing points get the patch point at
+  // their own face coordinates).
+  const Vec3* surface_point = nullptr;
+  auto push = [&](const SurfacePoint& p, bool crossing) {
+    const Vec3 flat = flat_point(mesh_, p);
+    if (!path.points.empty()) {
+      if (flat == path.points.back().xyz) return;  // the same point again (a vertex passed)
+      path.length_mesh += norm(flat - path.points.back().xyz);
+    }
+    const Vec3 on_surface = crossing || !surface_point ? surface_.position(p.face, p.bary) : *surface_point;
+    path.points.push_back({p, flat, on_surface, crossing});
+  };
+  push(at, false);
+  SurfacePoint foot = at;  // the last point on M
+  std::vector<SurfacePoint> crossings;
+  std::vector<Face> chain;
+  // The faces the M-hat step walked through, for the polyline on M.
+  auto walked = [&](const SurfacePoint& end) {
+    chain.clear();
+    for (const SurfacePoint& c : crossings) chain.push_back(c.face);
+    chain.push_back(end.face);
+  };
+  double s = 0.0;
+  while (true) {
+    if (path.steps >= max_steps) {
+      path.termination = Termination::max_steps;
+      break;
+    }
+    const double remaining = total - s;
+    if (remaining <= 1e-12 * total) {
+      path.termination = Termination::length;
+      break;
+    }
+    double delta = std::min(delta0, remaining);
+    const Vec3 n = shape.sample.normal;
+    const Vec3 b = cross(t, n);
+    Section status = Section::failed;
+    SurfacePoint half, full;
+    for (int attempt = 0; attempt < 6; ++attempt, delta *= 0.5) {
+      crossings.clear();
+      half = at;
+      full = at;
+      const Section sh = section(half, x, t, b, 0.5 * delta, nullptr);
+      status = section(full, x, t, b, delta, &crossings);
+      if (status == Section::ok && sh == Section::ok) break;
+      if (status == Section::boundary) break;
+    }
+    if (status == Section::failed) {
+      path.termination = Termination::degenerate;
+      path.message = "no point of the surface at step " + std::to_string(delta) + " in the sectional plane near face " +
+                     std::to_string(at.face.idx());
+      break;
+    }
+    if (status == Section::boundary) {
+      // The last point is the M-hat boundary point's parametric twin: exactly on the boundary edge.
+      const Vec3 xb = surface_.position(full.face, full.bary);
+      walked(full);
+      surface_point = &xb;
+      connect(foot, full, chain, push);
+      path.length_surface = s + norm(xb - x);
+      path.termination = Termination::boundary;
+      return path;
+    }
+    // RK4 on the tangent, stages at the points the plane reaches at delta / 2 and delta.
+    const Png1Surface::ShapeSample mid = surface_.shape(half.face, half.bary);
+    const Png1Surface::ShapeSample end = surface_.shape(full.face, full.bary);
+    const Vec3 v1 = rhs(shape, t);
+    const Vec3 v2 = rhs(mid, t + (0.5 * delta) * v1);
+    const Vec3 v3 = rhs(mid, t + (0.5 * delta) * v2);
+    const Vec3 v4 = rhs(end, t + delta * v3);
+    const Vec3 t_next = t + (delta / 6.0) * (v1 + 2.0 * v2 + 2.0 * v3 + v4);
+    // Transport: project onto the new tangent plane and normalise.
+    const Vec3 moved = normalize(tangential(t_next, end.sample.normal));
+    if (!is_finite(moved) || norm2(moved) == 0.0) {
+      path.termination = Termination::degenerate;
+      path.message = "the tangent vanished near face " + std::to_string(full.face.idx());
+      break;
+    }
+    const SurfacePoint next_foot = project(full, end.sample.position, end.sample.normal);
+    walked(full);
+    surface_point = &end.sample.position;
+    connect(foot, next_foot, chain, push);
+    foot = next_foot;
+    s += delta;
+    ++path.steps;
+    at = full;
+    shape = end;
+    x = end.sample.position;
+    t = moved;
+  }
+  path.length_surface = s;
+  return path;
+}
+
+void check_options(const TraceOptions& options, Method method) {
+  if (!(options.length > 0.0) || !std::isfinite(options.length))
+    throw InputError("length must be a positive finite number, got " + std::to_string(options.length));
+  if (method == Method::png1 && (!(options.step > 0.0) || !std::isfinite(options.step)))
+    throw InputError("step must be a positive finite number, got " + std::to_string(options.step));
+}
+
+}  // namespace
+
+GeodesicPath trace_png1(const Model& model, const SurfacePoint& start, const Vec3& direction, const TraceOptions& options) {
+  check_options(options, Method::png1);
+  if (!is_finite(direction)) throw InputError("direction is not finite");
+  const SurfaceSample s = model.surface.eval(start);
+  const Vec3 t = tangential(direction, s.normal);
+  if (!(norm(t) > 1e-9 * norm(direction))) throw InputError("direction is parallel to the surface normal at the seed");
+  return Png1Tracer(model, options).run(start, direction);
+}
+
+GeodesicPath trace(const Model& model, Method method, const SurfacePoint& start, const Vec3& direction,
+                   const TraceOptions& options) {
+  if (method == Method::straightest) {
+    check_options(options, method);
+    return trace_straightest(model, start, direction, options);
+  }
+  return trace_png1(model, start, direction, options);
+}
+
+Vec3 direction_at_angle(const Model& model, const SurfacePoint& start, double degrees) {
+  const HalfedgeMesh& mesh = model.mesh;
+  const SurfaceSample s = model.surface.eval(start);
+  const auto& c = mesh.corners(start.face);
+  Vec3 reference = mesh.position(c[1]) - mesh.position(c[0]);
+  for (int i = 0; i < 3; ++i) {
+    if (start.bary[i] != 1.0) continue;  // a vertex: its first outgoing edge
+    const Halfedge h = mesh.halfedge(c[i]);
+    reference = mesh.position(mesh.tip(h)) - mesh.position(mesh.tail(h));
+  }
+  const Vec3 e0 = normalize(tangential(reference, s.normal));
+  const Vec3 e1 = cross(s.normal, e0);
+  const double a = degrees * std::numbers::pi / 180.0;
+  return std::cos(a) * e0 + std::sin(a) * e1;
+}
+
+}  // namespace geotrace

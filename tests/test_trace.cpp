@@ -1,0 +1,292 @@
+// The PNG1 tracer against the smooth surfaces' true geodesics, and its robustness.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <random>
+
+#include "geotrace/accel/closest_point.h"
+#include "geotrace/engine/seed.h"
+#include "geotrace/engine/trace.h"
+#include "geotrace/mesh/errors.h"
+#include "geotrace/mesh/generators.h"
+#include "geotrace/mesh/stats.h"
+#include "reference_geodesic.h"
+#include "support.h"
+
+using namespace geotrace;
+
+namespace {
+
+Model exact(TriangleSoup soup) { return make_model(std::move(soup), {.normals = NormalSource::file}); }
+
+double mean_edge(const Model& m) { return compute_stats(m.mesh).mean_edge_length; }
+
+struct Deviation {
+  double mean = 0.0, max = 0.0, end = 0.0;  // of M-hat points; end: distance at the last point
+  double flat_mean = 0.0;                   // of the flat points on M
+  std::size_t paths = 0, not_length = 0;
+};
+
+// Seeds (every `every`-th vertex) with `dirs` directions each, and their reference geodesics.
+struct Workload {
+  std::vector<SurfacePoint> starts;
+  std::vector<Vec3> dirs;
+  std::vector<std::vector<Vec3>> refs;
+  double length = 0.0;
+};
+
+Workload workload(const Model& m, const test::ImplicitSurface& surface, double length, int every, int dirs) {
+  Workload w;
+  w.length = length;
+  for (std::size_t v = 0; v < m.mesh.vertex_count(); v += every) {
+    const SurfacePoint p = resolve_seed(m.mesh, parse_seed("v:" + std::to_string(v)));
+    for (int k = 0; k < dirs; ++k) {
+      const Vec3 dir = direction_at_angle(m, p, 360.0 * k / dirs + 7.0);
+      w.starts.push_back(p);
+      w.dirs.push_back(dir);
+      w.refs.push_back(test::reference_geodesic(surface, m.mesh.position(Vertex{std::uint32_t(v)}), dir, length * 1.1));
+    }
+  }
+  return w;
+}
+
+// Distance of the traced points from the reference geodesics (each point compared near its
+// arc length along the traced curve).
+Deviation deviation(const Model& m, const Workload& w, double step, Method method = Method::png1) {
+  Deviation d;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < w.starts.size(); ++i) {
+    const GeodesicPath path = trace(m, method, w.starts[i], w.dirs[i], {.length = w.length, .step = step});
+    ++d.paths;
+    d.not_length += path.termination != Termination::length;
+    // Step points only (inserted crossings are not points of the traced curve); the arc length
+    // runs along the traced curve: on M-hat for png1, on M for flat methods.
+    double arc = 0.0;
+    const PathPoint* previous = nullptr;
+    for (const PathPoint& q : path.points) {
+      if (q.crossing) continue;
+      const Vec3 x = method == Method::png1 ? q.surface_xyz : q.xyz;
+      if (previous) arc += norm(x - (method == Method::png1 ? previous->surface_xyz : previous->xyz));
+      previous = &q;
+      const double e = test::distance_to_reference(w.refs[i], 1e-4, x, arc);
+      d.mean += e;
+      d.max = std::max(d.max, e);
+      d.flat_mean += test::distance_to_reference(w.refs[i], 1e-4, q.xyz, arc);
+      ++n;
+    }
+    d.end += test::distance_to_reference(w.refs[i], 1e-4, method == Method::png1 ? previous->surface_xyz : previous->xyz, arc);
+  }
+  d.mean /= double(n);
+  d.flat_mean /= double(n);
+  d.end /= double(d.paths);
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("on the 642-vertex unit sphere PNG1 paths stay on the great circle to the surface's own accuracy") {
+  const Model m = exact(make_icosphere(3));
+  const double h = mean_edge(m);
+  const Workload w = workload(m, test::unit_sphere(), std::sqrt(3.0), 16, 6);
+  for (double div : {2.0, 4.0, 8.0, 16.0}) {
+    const Deviation d = deviation(m, w, h / div);
+    MESSAGE("sphere, step h/" << div << ": mean " << d.mean << ", max " << d.max << ", end " << d.end << ", flat mean "
+                              << d.flat_mean << " over " << d.paths << " paths");
+    // Measured: mean 2.04e-5 (h/2) .. 1.72e-5 (h/16), max 1.9e-4 .. 1.1e-4, end 3.1e-5, flat mean
+    // 2.3e-3 .. 2.7e-3 (the flat mesh's own distance from the sphere). M-hat itself is up to 1.7e-5
+    // off the sphere, so these are at the surface's accuracy. Bounds: measured + ~25%.
+    CHECK(d.not_length == 0);
+    CHECK(d.mean < 2.6e-5);
+    CHECK(d.max < 2.5e-4);
+    CHECK(d.end < 4e-5);
+    CHECK(d.flat_mean < 3.5e-3);
+  }
+}
+
+TEST_CASE("on a fixed mesh the M-hat path converges as the step shrinks") {
+  for (int surface = 0; surface < 2; ++surface) {
+    const Model m = surface == 0 ? exact(make_icosphere(2)) : exact(make_torus(30, 10, 3.0, 1.0));
+    const double h = mean_edge(m);
+    std::vector<double> errors(3, 0.0);
+    for (std::size_t v = 0; v < m.mesh.vertex_count(); v += 9) {
+      const SurfacePoint p = resolve_seed(m.mesh, parse_seed("v:" + std::to_string(v)));
+      const Vec3 dir = direction_at_angle(m, p, 33.0);
+      const double length = 2.0;
+      const GeodesicPath ref = trace(m, Method::png1, p, dir, {.length = length, .step = h / 128});
+      for (int i = 0; i < 3; ++i) {
+        const GeodesicPath path = trace(m, Method::png1, p, dir, {.length = length, .step = h / (2 << i)});
+        errors[i] = std::max(errors[i], norm(path.points.back().surface_xyz - ref.points.back().surface_xyz));
+      }
+    }
+    const std::string name = surface == 0 ? "sphere 162 V" : "torus 300 V";
+    MESSAGE(name << ": end point error at h/2, h/4, h/8: " << errors[0] << ", " << errors[1] << ", " << errors[2]
+                 << "  orders " << std::log2(errors[0] / errors[1]) << ", " << std::log2(errors[1] / errors[2]));
+    // The sectional step's chord leaves the geodesic by O(delta^3) per step: second order overall
+    // (measured 1.99, 2.00 on the sphere). On the coarse torus the curvature jumps across patch
+    // edges (G1, not C2) pull it down (measured 1.74, 1.36).
+    const double min_order = surface == 0 ? 1.8 : 1.2;
+    CHECK(std::log2(errors[0] / errors[1]) > min_order);
+    CHECK(std::log2(errors[1] / errors[2]) > min_order);
+  }
+}
+
+TEST_CASE("as the mesh is refined the PNG1 geodesic converges to the smooth one") {
+  // Measured mean distance of the M-hat points from the true geodesic at step h/8 (flat points):
+  //   sphere 162/642/2562 V        2.1e-4, 1.5e-5, 1.2e-6   (1.1e-2, 2.7e-3, 6.7e-4)
+  //   ellipsoid 10/20/40 grid      3.8e-3, 3.0e-4, 2.7e-5   (5.9e-2, 1.5e-2, 3.6e-3)
+  //   torus 20x10/40x20/80x40      5.3e-3, 7.7e-4, 1.4e-4   (3.8e-2, 1.0e-2, 3.1e-3)
+  // i.e. order ~3.7 on sphere and ellipsoid, ~2.6 on the torus; the flat points converge at 2.
+  auto check_refinement = [](const std::string& name, const std::vector<Deviation>& d, double min_factor) {
+    for (std::size_t i = 0; i + 1 < d.size(); ++i) {
+      MESSAGE(name << " level " << i << " -> " << i + 1 << ": mean " << d[i].mean << " -> " << d[i + 1].mean << ", flat "
+                   << d[i].flat_mean << " -> " << d[i + 1].flat_mean);
+      CHECK(d[i].mean / d[i + 1].mean > min_factor);
+      CHECK(d[i].flat_mean / d[i + 1].flat_mean > 3.0);
+      CHECK(d[i + 1].not_length == 0);
+    }
+  };
+  std::vector<Deviation> sphere, ellipsoid, torus;
+  for (int level = 2; level <= 4; ++level) {
+    const Model m = exact(make_icosphere(level));
+    sphere.push_back(deviation(m, workload(m, test::unit_sphere(), std::sqrt(3.0), 8 << (2 * (level - 2)), 4), mean_edge(m) / 8));
+  }
+  for (int n : {10, 20, 40}) {
+    const Model m = exact(make_ellipsoid(n, n, 2, 2, 3));
+    ellipsoid.push_back(deviation(m, workload(m, test::ellipsoid(2, 2, 3), 3.0, n * n / 16, 4), mean_edge(m) / 8));
+  }
+  for (int n : {10, 20, 40}) {
+    const Model m = exact(make_torus(2 * n, n, 3, 1));
+    torus.push_back(deviation(m, workload(m, test::torus(3, 1), 4.0, n * n / 8, 4), mean_edge(m) / 8));
+  }
+  check_refinement("sphere", sphere, 8.0);
+  check_refinement("ellipsoid", ellipsoid, 8.0);
+  check_refinement("torus", torus, 4.0);
+}
+
+namespace {
+
+// Every invariant a path must keep, whatever the mesh: a valid termination, finite points,
+// valid barycentrics, consecutive points in one common face (so each segment lies on M), and
+// lengths no longer than asked. Returns the number of violations (each also reported).
+std::size_t check_path(const Model& m, const GeodesicPath& path, double length, double scale, double h) {
+  std::size_t bad = 0;
+  auto fail = [&](const std::string& what) {
+    if (bad++ < 3)
+      MESSAGE("invalid path: " << what << " (" << std::string(to_string(path.termination)) << ", " << path.points.size() << " points)");
+  };
+  if (path.points.empty()) fail("no points");
+  if (path.termination == Termination::degenerate && path.message.empty()) fail("degenerate without a message");
+  if (!(path.length_surface <= length * (1 + 1e-9))) fail("surface length beyond the requested length");
+  // The polyline on M follows the M-hat curve: no detours (measured ratios stay within 1 +- 0.05).
+  if (path.termination != Termination::degenerate && !(path.length_mesh <= 1.2 * path.length_surface + 2 * h))
+    fail("polyline on M much longer than the M-hat curve: " + std::to_string(path.length_mesh) + " vs " +
+         std::to_string(path.length_surface));
+  if (path.termination == Termination::length && !(std::abs(path.length_surface - length) <= 1e-9 * length))
+    fail("length termination short of the length");
+  for (std::size_t k = 0; k < path.points.size(); ++k) {
+    const PathPoint& q = path.points[k];
+    if (!is_finite(q.xyz) || !is_finite(q.surface_xyz)) fail("non-finite point");
+    const auto& b = q.point.bary;
+    if (!(std::min({b[0], b[1], b[2]}) >= -1e-9 && std::max({b[0], b[1], b[2]}) <= 1 + 1e-9 &&
+          std::abs(b[0] + b[1] + b[2] - 1) < 1e-9))
+      fail("barycentrics out of range");
+    if (k == 0) continue;
+    const auto& c = m.mesh.corners(q.point.face);
+    const auto on = closest_point_on_triangle(path.points[k - 1].xyz, m.mesh.position(c[0]), m.mesh.position(c[1]),
+                                              m.mesh.position(c[2]));
+    if (!(std::sqrt(on.distance2) <= 1e-9 * scale)) fail("consecutive points in no common face");
+  }
+  if (path.termination == Termination::boundary) {
+    // The last point lies on a boundary edge (a zero barycentric opposite a boundary edge) or
+    // is a boundary vertex.
+    const PathPoint& q = path.points.back();
+    bool on_boundary = false;
+    for (int i = 0; i < 3; ++i)
+      if (q.point.bary[i] == 1.0 && m.mesh.is_boundary(m.mesh.corners(q.point.face)[i])) on_boundary = true;
+    for (int i = 0; i < 3; ++i) {
+      if (q.point.bary[i] > 1e-9) continue;
+      const Vertex a = m.mesh.corners(q.point.face)[(i + 1) % 3], b2 = m.mesh.corners(q.point.face)[(i + 2) % 3];
+      for (const Dart d : m.mesh.outgoing(a))  // (either direction: a boundary edge may be twisted)
+        if (m.mesh.tip(d.h) == b2 && m.mesh.is_boundary(HalfedgeMesh::edge(d.h))) on_boundary = true;
+      for (const Dart d : m.mesh.outgoing(b2))
+        if (m.mesh.tip(d.h) == a && m.mesh.is_boundary(HalfedgeMesh::edge(d.h))) on_boundary = true;
+    }
+    if (!on_boundary) fail("boundary termination off the boundary");
+  }
+  return bad;
+}
+
+// Random seeds on vertices, edges and faces, random directions, lengths up to `max_lengths`
+// times the bounding-box diagonal; returns the number of invalid paths.
+std::size_t random_traces(const Model& m, int count, double max_lengths, double step_in_h, unsigned rng_seed,
+                          std::size_t* boundary = nullptr) {
+  std::mt19937 rng(rng_seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const MeshStats s = compute_stats(m.mesh);
+  const double diag = norm(s.bbox_max - s.bbox_min);
+  std::size_t invalid = 0;
+  for (int i = 0; i < count; ++i) {
+    SurfacePoint p;
+    const Face f{std::uint32_t(rng() % m.mesh.face_count())};
+    const int kind = i % 3;
+    if (kind == 0) {
+      p = SurfacePoint{f, {0, 0, 0}};
+      p.bary[rng() % 3] = 1.0;
+    } else {
+      double a = u(rng), b = kind == 1 ? 1 - a : u(rng);
+      if (a + b > 1) a = 1 - a, b = 1 - b;
+      p = SurfacePoint{f, {1 - a - b, a, b}};
+    }
+    const double length = diag * max_lengths * (0.05 + u(rng));
+    const GeodesicPath path =
+        trace(m, Method::png1, p, direction_at_angle(m, p, 360 * u(rng)), {.length = length, .step = step_in_h * s.mean_edge_length});
+    const std::size_t bad = check_path(m, path, length, diag, s.mean_edge_length);
+    invalid += bad > 0;
+    if (boundary) *boundary += path.termination == Termination::boundary;
+  }
+  return invalid;
+}
+
+}  // namespace
+
+TEST_CASE("Moebius strips and Klein bottles: long paths in all directions stay valid") {
+  const Model strip = make_model(make_moebius(40, 0.3));
+  std::size_t boundary = 0;
+  CHECK(random_traces(strip, 60, 5.0, 0.25, 1, &boundary) == 0);
+  CHECK(boundary > 0);
+  for (const char* file : {"moebius.obj", "moebius_big.ply"}) CHECK(random_traces(load_model(test::shared_mesh(file)), 60, 5.0, 0.25, 2) == 0);
+  const Model klein = make_model(make_klein_bottle(60, 24));
+  CHECK(random_traces(klein, 60, 3.0, 0.25, 3) == 0);
+}
+
+TEST_CASE("every real mesh: random seeds on vertices, edges and faces, all directions, all paths valid") {
+  for (const char* file : {"bunny.obj", "stanford-bunny.obj", "spot_triangulated.obj", "spot_low_resolution.obj", "bob_tri.obj",
+                           "bob_small.ply", "armadillo.obj", "fandisk.obj", "teapot.obj", "elephant.obj", "wingnut.obj",
+                           "hand_lowres.obj", "demosthenes-low-res.obj", "plane_holes.obj", "nefertiti-lowres.obj",
+                           "moebius.obj", "moebius.ply", "moebius_big.ply", "torus.obj", "sphere.obj"}) {
+    const std::string name = file;
+    CAPTURE(name);
+    const Model m = load_model(test::shared_mesh(file), {.split_nonmanifold = true});
+    CHECK(random_traces(m, 24, 2.0, 0.5, 7) == 0);
+  }
+}
+
+TEST_CASE("a path reaching the boundary stops exactly on a boundary edge") {
+  const Model band = exact(make_hyperboloid(8, 16, 2.0, 4.0));
+  std::size_t boundary = 0;
+  CHECK(random_traces(band, 60, 3.0, 0.25, 5, &boundary) == 0);
+  CHECK(boundary > 30);
+  const Model hand = load_model(test::shared_mesh("hand_lowres.obj"));
+  CHECK(random_traces(hand, 30, 3.0, 0.25, 6) == 0);
+}
+
+TEST_CASE("bad directions and options are errors, not paths") {
+  const Model m = exact(make_icosphere(2));
+  const SurfacePoint p = resolve_seed(m.mesh, parse_seed("v:0"));
+  const Vec3 normal = m.mesh.position(Vertex{0});
+  CHECK_THROWS_WITH_AS(trace(m, Method::png1, p, normal, {.length = 1, .step = 0.01}), doctest::Contains("parallel"), InputError);
+  CHECK_THROWS_AS(trace(m, Method::png1, p, Vec3{std::nan(""), 0, 0}, {.length = 1, .step = 0.01}), InputError);
+  CHECK_THROWS_AS(trace(m, Method::png1, p, Vec3{1, 0, 0}, {.length = 0, .step = 0.01}), InputError);
+  CHECK_THROWS_AS(trace(m, Method::png1, p, Vec3{1, 0, 0}, {.length = 1, .step = -1}), InputError);
+  CHECK_THROWS_AS(trace(m, Method::png1, p, Vec3{1, 0, 0}, {.length = std::nan(""), .step = 0.1}), InputError);
+}
