@@ -24,7 +24,7 @@ double mean_edge(const Model& m) { return compute_stats(m.mesh).mean_edge_length
 struct Deviation {
   double mean = 0.0, max = 0.0, end = 0.0;  // of M-hat points; end: distance at the last point
   double flat_mean = 0.0;                   // of the flat points on M
-  std::size_t paths = 0, not_length = 0;
+  std::size_t paths = 0, not_length = 0, steps = 0;
 };
 
 // Seeds (every `every`-th vertex) with `dirs` directions each, and their reference geodesics.
@@ -52,12 +52,13 @@ Workload workload(const Model& m, const test::ImplicitSurface& surface, double l
 
 // Distance of the traced points from the reference geodesics (each point compared near its
 // arc length along the traced curve).
-Deviation deviation(const Model& m, const Workload& w, double step, Method method = Method::png1) {
+Deviation deviation(const Model& m, const Workload& w, double step, Method method = Method::png1, bool adaptive = false) {
   Deviation d;
   std::size_t n = 0;
   for (std::size_t i = 0; i < w.starts.size(); ++i) {
-    const GeodesicPath path = trace(m, method, w.starts[i], w.dirs[i], {.length = w.length, .step = step});
+    const GeodesicPath path = trace(m, method, w.starts[i], w.dirs[i], {.length = w.length, .step = step, .adaptive = adaptive});
     ++d.paths;
+    d.steps += path.steps;
     d.not_length += path.termination != Termination::length;
     // Step points only (inserted crossings are not points of the traced curve); the arc length
     // runs along the traced curve: on M-hat for png1, on M for flat methods.
@@ -101,6 +102,19 @@ TEST_CASE("on the 642-vertex unit sphere PNG1 paths stay on the great circle to 
     CHECK(d.end < 4e-5);
     CHECK(d.flat_mean < 3.5e-3);
   }
+}
+
+TEST_CASE("the adaptive step (seed paper 6.3) keeps the accuracy of small fixed steps") {
+  const Model m = exact(make_icosphere(3));
+  const double h = mean_edge(m);
+  const Workload w = workload(m, test::unit_sphere(), std::sqrt(3.0), 32, 6);
+  const Deviation fixed = deviation(m, w, h / 16), adaptive = deviation(m, w, h / 2, Method::png1, true);
+  MESSAGE("sphere: fixed h/16 mean " << fixed.mean << " in " << fixed.steps << " steps; adaptive from h/2 mean "
+                                     << adaptive.mean << " in " << adaptive.steps << " steps");
+  CHECK(adaptive.not_length == 0);
+  // Measured: 1.72e-5 in 7,686 steps against 1.74e-5 in 23,184 steps at h/16.
+  CHECK(adaptive.mean < 1.5 * fixed.mean);
+  CHECK(adaptive.steps * 2 < fixed.steps);
 }
 
 TEST_CASE("on a fixed mesh the M-hat path converges as the step shrinks") {

@@ -15,6 +15,7 @@ Model make_model(TriangleSoup soup, const LoadOptions& options) {
   BuiltMesh built = build_halfedge_mesh(soup, BuildOptions{.split_nonmanifold_vertices = options.split_nonmanifold});
   built.mesh.validate();
   model.mesh = std::move(built.mesh);
+  model.mean_edge_length = compute_stats(model.mesh).mean_edge_length;
   model.report = std::move(built.report);
   model.file_has_normals = !soup.corner_normals.empty() &&
                            std::all_of(soup.corner_normals.begin(), soup.corner_normals.end(),

@@ -538,13 +538,31 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
     double delta = std::min(delta0, remaining);
     const Vec3 n = shape.sample.normal;
     const Vec3 b = cross(t, n);
+    // The seed paper's adaptive step (§6.3): where |dN| < tol = h / 64 take the step straight
+    // (no tangent update); elsewhere shrink it to 0.9 delta tol / |dN|, at most 64 times. The
+    // paper leaves |dN| undefined; tol is a length, so we read |dN| as delta |N(s + delta) - N(s)|,
+    // the distance by which the surface bends away from the tangent over the step (~ k delta^2).
+    // (Read as the bare normal change it would shrink every step on a unit sphere to ~h/70.)
+    bool straight = false;
+    if (options_.adaptive) {
+      SurfacePoint trial = at;
+      if (section(trial, x, t, b, delta, nullptr) == Section::ok) {
+        const Vec3 n1 = surface_.eval(trial).normal;
+        const double dn = delta * std::min(norm(n1 - n), norm(n1 + n));  // normals may flip across a twist
+        const double tol = model_.mean_edge_length / 64.0;
+        if (dn < tol)
+          straight = true;
+        else
+          delta = std::max(delta / 64.0, 0.9 * delta * tol / dn);
+      }
+    }
     Section status = Section::failed;
     SurfacePoint half, full;
     for (int attempt = 0; attempt < 6; ++attempt, delta *= 0.5) {
       crossings.clear();
       half = at;
       full = at;
-      const Section sh = section(half, x, t, b, 0.5 * delta, nullptr);
+      const Section sh = straight ? Section::ok : section(half, x, t, b, 0.5 * delta, nullptr);
       status = section(full, x, t, b, delta, &crossings);
       if (status == Section::ok && sh == Section::ok) break;
       if (status == Section::boundary) break;
@@ -566,13 +584,16 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
       return path;
     }
     // RK4 on the tangent, stages at the points the plane reaches at delta / 2 and delta.
-    const Png1Surface::ShapeSample mid = surface_.shape(half.face, half.bary);
     const Png1Surface::ShapeSample end = surface_.shape(full.face, full.bary);
-    const Vec3 v1 = rhs(shape, t);
-    const Vec3 v2 = rhs(mid, t + (0.5 * delta) * v1);
-    const Vec3 v3 = rhs(mid, t + (0.5 * delta) * v2);
-    const Vec3 v4 = rhs(end, t + delta * v3);
-    const Vec3 t_next = t + (delta / 6.0) * (v1 + 2.0 * v2 + 2.0 * v3 + v4);
+    Vec3 t_next = t;
+    if (!straight) {
+      const Png1Surface::ShapeSample mid = surface_.shape(half.face, half.bary);
+      const Vec3 v1 = rhs(shape, t);
+      const Vec3 v2 = rhs(mid, t + (0.5 * delta) * v1);
+      const Vec3 v3 = rhs(mid, t + (0.5 * delta) * v2);
+      const Vec3 v4 = rhs(end, t + delta * v3);
+      t_next = t + (delta / 6.0) * (v1 + 2.0 * v2 + 2.0 * v3 + v4);
+    }
     // Transport: project onto the new tangent plane and normalise.
     const Vec3 moved = normalize(tangential(t_next, end.sample.normal));
     if (!is_finite(moved) || norm2(moved) == 0.0) {

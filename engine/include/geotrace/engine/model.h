@@ -30,6 +30,7 @@ struct Model {
   std::optional<TriangleScene> scene;
   bool file_has_normals = false;  // every face corner had a normal in the file
   double scale = 1.0;             // applied by LoadOptions::normalize
+  double mean_edge_length = 0.0;  // h
 };
 
 // Reads, validates, optionally normalises, builds, computes normals and the smooth surface. Throws InputError or
