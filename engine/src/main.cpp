@@ -134,6 +134,7 @@ struct TraceArguments {
   std::string step = "0.0625h";
   bool adaptive = false;
   std::string method = "png1";
+  std::string projection = "normal";
   std::string out, format;
 };
 
@@ -168,6 +169,7 @@ int run_trace(const TraceArguments& a) {
   options.length = a.length;
   options.step = parse_step(a.step, h);
   options.adaptive = a.adaptive;
+  options.projection = a.projection == "parametric" ? Projection::parametric : Projection::normal;
 
   std::vector<SurfacePoint> starts;
   for (const Seed& seed : seeds) {
@@ -238,6 +240,10 @@ int main(int argc, char** argv) {
   trace->add_option("--method", trace_args.method, "png1 (smooth surface, RK4) or straightest (flat mesh baseline)")
       ->capture_default_str()
       ->check(CLI::IsMember({"png1", "straightest"}));
+  trace->add_option("--projection", trace_args.projection,
+                    "png1: map surface points onto the mesh along the normal, or parametric (same face coordinates)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"normal", "parametric"}));
   trace->add_option("--out", trace_args.out, "Output file (default: standard output)");
   trace->add_option("--format", trace_args.format, "json, csv or obj (default: from --out's extension, else json)")
       ->check(CLI::IsMember({"json", "csv", "obj"}));
