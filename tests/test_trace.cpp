@@ -304,3 +304,25 @@ TEST_CASE("bad directions and options are errors, not paths") {
   CHECK_THROWS_AS(trace(m, Method::png1, p, Vec3{1, 0, 0}, {.length = 1, .step = -1}), InputError);
   CHECK_THROWS_AS(trace(m, Method::png1, p, Vec3{1, 0, 0}, {.length = std::nan(""), .step = 0.1}), InputError);
 }
+
+TEST_CASE("paths started exactly along edges and through vertices are never stuck") {
+  // Angle 0 at a vertex leaves along its first edge: on these symmetric meshes such paths run
+  // along edges and through vertices for their whole length.
+  for (int which = 0; which < 3; ++which) {
+    const Model m = which == 0 ? exact(make_icosphere(3)) : which == 1 ? exact(make_torus(24, 12, 3, 1))
+                                                                       : make_model(make_disc(6, 12));
+    const double h = mean_edge(m);
+    const double diag = norm(compute_stats(m.mesh).bbox_max - compute_stats(m.mesh).bbox_min);
+    std::size_t invalid = 0, short_paths = 0;
+    for (std::size_t v = 0; v < m.mesh.vertex_count(); v += 3) {
+      const SurfacePoint p = resolve_seed(m.mesh, parse_seed("v:" + std::to_string(v)));
+      for (double angle : {0.0, 60.0, 180.0}) {
+        const GeodesicPath path = trace(m, Method::png1, p, direction_at_angle(m, p, angle), {.length = 3.0, .step = h / 4});
+        invalid += check_path(m, path, 3.0, diag, h) > 0;
+        short_paths += which < 2 && path.termination != Termination::length;
+      }
+    }
+    CHECK(invalid == 0);
+    CHECK(short_paths == 0);
+  }
+}

@@ -27,6 +27,14 @@ constexpr double pi = std::numbers::pi;
 
 Vec3 tangential(const Vec3& v, const Vec3& n) { return v - dot(v, n) * n; }
 
+// The unit vector along the part of v perpendicular to the unit vector u. Projected twice: once
+// leaves a parallel residue of ~1e-16 |v|, which next to the short perpendicular of a sliver
+// (v nearly along u) would tilt the result by 1e-16 |v| / |perpendicular|.
+Vec3 perpendicular(const Vec3& v, const Vec3& u) {
+  const Vec3 r = tangential(v, u);
+  return normalize(tangential(r, u));
+}
+
 Bary unit_bary(int corner) {
   Bary l{0.0, 0.0, 0.0};
   l[corner] = 1.0;
@@ -66,7 +74,7 @@ Wedge wedge(const HalfedgeMesh& mesh, Dart d) {
   const Vec3 ua = mesh.position(k[d.flipped ? other : tip]) - v;
   const Vec3 ub = mesh.position(k[d.flipped ? tip : other]) - v;
   w.first = normalize(ua);
-  w.across = normalize(tangential(ub, w.first));
+  w.across = perpendicular(ub, w.first);
   w.angle = w.angle_of(ub);
   return w;
 }
@@ -117,7 +125,7 @@ Bary Tracer::rate() const {
   const Vec3 n = cross(p[1] - p[0], p[2] - p[0]);
   const double area2 = norm(n);
   const Vec3 u = n / area2;
-  // grad l_k = (u x (p_{k+2} - p_{k+1})) / (2 area): exact, with no ill-conditioned solve.
+  // grad l_k = (u x (p_{k+2} - p_{k+1})) / (2 area): no linear solve, well conditioned on slivers.
   Bary r;
   for (int k = 0; k < 3; ++k) r[k] = dot(cross(u, p[(k + 2) % 3] - p[(k + 1) % 3]), dir_) / area2;
   return r;
@@ -200,8 +208,8 @@ bool Tracer::cross_edge(int k, const Bary& q) {
   // Unfold: rotate about the edge, taking the side of face_ to the side of g.
   const Vec3& o = mesh_.position(cf[i]);
   const Vec3 e = normalize(mesh_.position(cf[j]) - o);
-  const Vec3 mf = normalize(tangential(mesh_.position(cf[k]) - o, e));
-  const Vec3 mg = normalize(tangential(mesh_.position(cg[gk]) - o, e));
+  const Vec3 mf = perpendicular(mesh_.position(cf[k]) - o, e);
+  const Vec3 mg = perpendicular(mesh_.position(cg[gk]) - o, e);
   dir_ = normalize(dot(dir_, e) * e - dot(dir_, mf) * mg);
   face_ = g;
   bary_ = l;
@@ -247,7 +255,10 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction) {
     for (int c = 0; c < 3; ++c) {
       if ((exits_ >> c & 1u) == 0 || !(r[c] < 0.0)) continue;
       const double tc = bary_[c] / -r[c];
-      if (tc < t) t = tc, k = c;
+      if (tc < t) {
+        t = tc;
+        k = c;
+      }
     }
     if (k < 0 || !std::isfinite(t)) {
       finish(Termination::degenerate, "no exit from face " + std::to_string(face_.idx()));
@@ -262,7 +273,8 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction) {
     if (segment >= remaining) {
       // Along the segment actually taken (which snapping may have bent), so the end stays in the face.
       const double f = remaining / segment;
-      const Bary end = clamp_bary({bary_[0] + f * (q[0] - bary_[0]), bary_[1] + f * (q[1] - bary_[1]), bary_[2] + f * (q[2] - bary_[2])});
+      const Bary end = clamp_bary(
+          {bary_[0] + f * (q[0] - bary_[0]), bary_[1] + f * (q[1] - bary_[1]), bary_[2] + f * (q[2] - bary_[2])});
       const Vec3 xe = point(face_, end);
       append(end, xe);
       path_.length_mesh += norm(xe - x_);
@@ -284,8 +296,8 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction) {
         break;
       }
       if (!through_vertex(v)) {
-        finish(Termination::degenerate, "face " + std::to_string(face_.idx()) + " is not in the fan of vertex " +
-                                            std::to_string(v.idx()));
+        finish(Termination::degenerate,
+               "face " + std::to_string(face_.idx()) + " is not in the fan of vertex " + std::to_string(v.idx()));
         break;
       }
     } else if (!cross_edge(k, q)) {
