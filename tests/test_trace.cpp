@@ -326,3 +326,27 @@ TEST_CASE("paths started exactly along edges and through vertices are never stuc
     CHECK(short_paths == 0);
   }
 }
+
+TEST_CASE("on the 600-face torus PNG1 paths are several times closer to the true geodesic than straightest ones") {
+  // The seed paper's Fig. 16 setting: ((3 + cos v) cos u, (3 + cos v) sin u, sin v), 300 vertices.
+  const Model m = exact(make_torus(25, 12, 3.0, 1.0));
+  const double h = mean_edge(m);
+  const Workload w = workload(m, test::torus(3, 1), 4 * std::sqrt(3.0), 10, 6);
+  const Deviation straightest = deviation(m, w, h, Method::straightest);
+  MESSAGE("torus 600 faces, straightest: mean " << straightest.mean << ", max " << straightest.max << ", end "
+                                                << straightest.end);
+  // Measured (60 paths of length 4 sqrt 3, i.e. sqrt 3 at the paper's 1/4 scale): straightest mean
+  // 0.18 (max 2.4: paths wander off); PNG1 M-hat mean 1.6e-2, 1.0e-2, 8.2e-3, 7.4e-3 at h/2 .. h/16,
+  // its points on M 3.5e-2 .. 3.0e-2 (the flat mesh itself is up to 1.6e-2 off the torus).
+  double previous = 1e300;
+  for (double div : {2.0, 4.0, 8.0, 16.0}) {
+    const Deviation d = deviation(m, w, h / div);
+    MESSAGE("torus 600 faces, PNG1 h/" << div << ": M-hat mean " << d.mean << ", max " << d.max << ", end " << d.end
+                                       << "; on M mean " << d.flat_mean);
+    CHECK(d.not_length == 0);
+    CHECK(d.mean < previous);  // falls as the step shrinks
+    previous = d.mean;
+    CHECK(straightest.mean > 4.0 * d.flat_mean);  // the discrete geodesic on M: ~6x closer
+    if (div == 16.0) CHECK(straightest.mean > 15.0 * d.mean);  // the M-hat curve: ~25x closer
+  }
+}
