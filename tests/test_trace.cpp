@@ -149,6 +149,7 @@ TEST_CASE("as the mesh is refined the PNG1 geodesic converges to the smooth one"
   //   sphere 162/642/2562 V        2.1e-4, 1.5e-5, 1.2e-6   (1.1e-2, 2.7e-3, 6.7e-4)
   //   ellipsoid 10/20/40 grid      3.8e-3, 3.0e-4, 2.7e-5   (5.9e-2, 1.5e-2, 3.6e-3)
   //   torus 20x10/40x20/80x40      5.3e-3, 7.7e-4, 1.4e-4   (3.8e-2, 1.0e-2, 3.1e-3)
+  //   hyperboloid 8x16 .. 32x64    9.1e-4, 9.4e-5, 8.2e-6   (2.2e-2, 5.6e-3, 1.4e-3)
   // i.e. order ~3.7 on sphere and ellipsoid, ~2.6 on the torus; the flat points converge at 2.
   auto check_refinement = [](const std::string& name, const std::vector<Deviation>& d, double min_factor) {
     for (std::size_t i = 0; i + 1 < d.size(); ++i) {
@@ -172,6 +173,15 @@ TEST_CASE("as the mesh is refined the PNG1 geodesic converges to the smooth one"
     const Model m = exact(make_torus(2 * n, n, 3, 1));
     torus.push_back(deviation(m, workload(m, test::torus(3, 1), 4.0, n * n / 8, 4), mean_edge(m) / 8));
   }
+  // The open hyperboloid (2 cos v sqrt(1+u^2), 2 sin v sqrt(1+u^2), 4u): paths may end on its
+  // boundary; the traced part is compared all the same.
+  std::vector<Deviation> hyperboloid;
+  for (int n : {8, 16, 32}) {
+    const Model m = exact(make_hyperboloid(n, 2 * n, 2.0, 4.0));
+    hyperboloid.push_back(deviation(m, workload(m, test::hyperboloid(2.0, 4.0), 3.0, n * n / 8, 4), mean_edge(m) / 8));
+    hyperboloid.back().not_length = 0;
+  }
+  check_refinement("hyperboloid", hyperboloid, 4.0);
   check_refinement("sphere", sphere, 8.0);
   check_refinement("ellipsoid", ellipsoid, 8.0);
   check_refinement("torus", torus, 4.0);
