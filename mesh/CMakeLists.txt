@@ -1,4 +1,5 @@
 add_library(geotrace_mesh
+  src/format.cpp
   src/soup.cpp
   src/io.cpp
   src/io_obj.cpp

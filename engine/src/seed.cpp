@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "geotrace/mesh/errors.h"
+#include "geotrace/mesh/format.h"
 
 namespace geotrace {
 
@@ -13,14 +14,6 @@ namespace {
 
 [[noreturn]] void bad(const std::string& text, const std::string& why) {
   throw InputError("seed '" + text + "': " + why);
-}
-
-// "'token'" (built by appending: GCC 12 misreports `"'" + std::string(...)` under -Wrestrict).
-std::string quoted(std::string_view token) {
-  std::string s(1, '\'');
-  s.append(token);
-  s.push_back('\'');
-  return s;
 }
 
 std::vector<std::string_view> split(std::string_view s, char sep) {

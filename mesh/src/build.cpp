@@ -5,23 +5,16 @@
 #include <algorithm>
 #include <limits>
 #include <numeric>
-#include <sstream>
 #include <string>
 
 #include "geotrace/mesh/errors.h"
+#include "geotrace/mesh/format.h"
 
 namespace geotrace {
 
 namespace {
 
 constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
-
-std::string describe_vertex(std::uint32_t v, const Vec3& p) {
-  std::ostringstream s;
-  s.precision(9);
-  s << "vertex " << v << " (" << p.x << ", " << p.y << ", " << p.z << ")";
-  return s.str();
-}
 
 // Disjoint sets over face corners; the root of a set is its smallest member (deterministic).
 class DisjointSets {
@@ -67,8 +60,8 @@ EdgeSides pair_sides(const std::vector<std::array<std::uint32_t, 3>>& tri, const
       std::string faces;
       for (std::size_t k = i; k < j && k < i + 6; ++k) faces += (k > i ? ", " : "") + std::to_string(keyed[k].second / 3);
       if (j - i > 6) faces += ", ...";
-      throw TopologyError(source + ": non-manifold edge between " + describe_vertex(a, pos[a]) + " and " +
-                          describe_vertex(b, pos[b]) + ": shared by " + std::to_string(j - i) +
+      throw TopologyError(source + ": non-manifold edge between " + format_vertex(a, pos[a]) + " and " +
+                          format_vertex(b, pos[b]) + ": shared by " + std::to_string(j - i) +
                           " faces (" + faces + ")");
     }
     const auto e = std::uint32_t(edges.first.size());
@@ -131,7 +124,7 @@ BuiltMesh HalfedgeMeshBuilder::build(const TriangleSoup& soup, const BuildOption
           if (soup.triangles[k / 3][k % 3] == v) roots.push_back(fans.find(k));
         std::sort(roots.begin(), roots.end());
         const auto count = std::unique(roots.begin(), roots.end()) - roots.begin();
-        throw TopologyError(soup.source + ": non-manifold " + describe_vertex(v, pos[v]) + ": its faces form " +
+        throw TopologyError(soup.source + ": non-manifold " + format_vertex(v, pos[v]) + ": its faces form " +
                             std::to_string(count) + " separate fans (split them with --split-nonmanifold)");
       }
       fan_vertex[root] = std::uint32_t(pos.size());
@@ -237,7 +230,7 @@ BuiltMesh HalfedgeMeshBuilder::build(const TriangleSoup& soup, const BuildOption
       else if (slot[1] == none)
         slot[1] = e;
       else
-        throw TopologyError(soup.source + ": non-manifold " + describe_vertex(v.idx(), m.positions_[v.idx()]) +
+        throw TopologyError(soup.source + ": non-manifold " + format_vertex(v.idx(), m.positions_[v.idx()]) +
                             ": more than two boundary edges meet there");
     }
   }

@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <cstdint>
 #include <limits>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "geotrace/mesh/errors.h"
+#include "geotrace/mesh/format.h"
 #include "geotrace/mesh/io.h"
 #include "io_common.h"
 
@@ -46,22 +46,6 @@ class OffLines {
   std::size_t pos_ = 0;
   std::uint64_t line_ = 0;
 };
-
-// A token for a one-line message: quoted, shortened, bytes other than printable ASCII shown as '?'.
-std::string quoted(std::string_view s) {
-  constexpr std::size_t max_chars = 40;
-  std::string q = "'";
-  for (const char c : s.substr(0, max_chars)) q += c >= 0x20 && c < 0x7f ? c : '?';
-  if (s.size() > max_chars) q += "...";
-  return q + "'";
-}
-
-std::string format_point(const Vec3& p) {
-  std::ostringstream s;
-  s.precision(9);
-  s << "(" << p.x << ", " << p.y << ", " << p.z << ")";
-  return s.str();
-}
 
 [[noreturn]] void fail(const std::string& path, std::uint64_t line, const std::string& message) {
   throw InputError(path + ": line " + std::to_string(line) + ": " + message);

@@ -6,13 +6,13 @@
 #include <cstdint>
 #include <limits>
 #include <span>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
 
 #include "geotrace/mesh/errors.h"
+#include "geotrace/mesh/format.h"
 #include "geotrace/mesh/io.h"
 #include "io_common.h"
 
@@ -105,22 +105,6 @@ std::size_t type_size(Type t) {
 }
 
 bool is_integral(Type t) { return t != Type::f32 && t != Type::f64; }
-
-// A token for a one-line message: quoted, shortened, bytes other than printable ASCII shown as '?'.
-std::string quoted(std::string_view s) {
-  constexpr std::size_t max_chars = 40;
-  std::string q = "'";
-  for (const char c : s.substr(0, max_chars)) q += c >= 0x20 && c < 0x7f ? c : '?';
-  if (s.size() > max_chars) q += "...";
-  return q + "'";
-}
-
-std::string format_point(const Vec3& p) {
-  std::ostringstream s;
-  s.precision(9);
-  s << "(" << p.x << ", " << p.y << ", " << p.z << ")";
-  return s.str();
-}
 
 [[noreturn]] void header_error(const std::string& path, std::uint64_t line, const std::string& message) {
   throw InputError(path + ": line " + std::to_string(line) + ": " + message);

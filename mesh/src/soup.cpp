@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "geotrace/mesh/errors.h"
+#include "geotrace/mesh/format.h"
 
 namespace geotrace {
 
@@ -39,17 +40,6 @@ void TriangleSoup::add_polygon(std::span<const std::uint32_t> corners, std::span
     }
   }
 }
-
-namespace {
-
-std::string format_point(const Vec3& p) {
-  std::ostringstream s;
-  s.precision(9);
-  s << "(" << p.x << ", " << p.y << ", " << p.z << ")";
-  return s.str();
-}
-
-}  // namespace
 
 void validate_soup(const TriangleSoup& soup) {
   if (soup.triangles.empty()) throw InputError(soup.source + ": no faces");
