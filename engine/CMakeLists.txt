@@ -5,6 +5,8 @@ add_library(geotrace_engine
   src/trace.cpp
   src/straightest.cpp
   src/output.cpp
+  src/expmap.cpp
+  src/batch.cpp
   src/info.cpp
 )
 add_library(geotrace::engine ALIAS geotrace_engine)

@@ -15,6 +15,8 @@ add_executable(geotrace_tests
   test_png1.cpp
   test_straightest.cpp
   test_trace.cpp
+  test_expmap.cpp
+  test_batch.cpp
 )
 target_link_libraries(geotrace_tests PRIVATE geotrace_engine doctest::doctest geotrace_warnings)
 target_compile_definitions(geotrace_tests PRIVATE

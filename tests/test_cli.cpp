@@ -233,3 +233,41 @@ TEST_CASE("geotrace trace: bad seeds, directions and options exit with one line 
   check_error("trace " + test::shared_mesh("moebius.obj") + " --seed v:0 --dir 1,0,0 --length 1 --out /nonexistent-dir/x.json", 1,
               "/nonexistent-dir/x.json: cannot write");
 }
+
+TEST_CASE("geotrace trace batches: seeds files, reproducible random seeds, summaries, any thread count") {
+  const std::string mesh = test::shared_mesh("spot_low_resolution.obj");
+  const test::CommandResult bad = run_geotrace("trace " + mesh + " --seeds " + test::write_temp("s.txt", "v:1\nv:zz\n") +
+                                               " --directions 2 --length 0.1");
+  CHECK(bad.exit_code == 1);
+  CHECK(bad.err.find("s.txt: line 2: seed 'v:zz'") != std::string::npos);
+  const std::string good = test::write_temp("g.txt", "# two seeds\nv:3\n\n  f:10:0.2,0.3,0.5   # a face point\n");
+  const std::string dir = test::temp_dir();
+  const test::CommandResult a = run_geotrace("trace " + mesh + " --seeds " + good + " --random-seeds 5 --rng-seed 9 --directions 7 "
+                                             "--length 0.4 --threads 1 --out " + dir + "/a.json --summary " + dir + "/a.csv");
+  const test::CommandResult b = run_geotrace("trace " + mesh + " --seeds " + good + " --random-seeds 5 --rng-seed 9 --directions 7 "
+                                             "--length 0.4 --threads 2 --quiet --out " + dir + "/b.json --summary " + dir + "/b.csv");
+  const test::CommandResult c = run_geotrace("trace " + mesh + " --random-seeds 5 --rng-seed 10 --directions 7 --length 0.4 --summary " +
+                                             dir + "/c.csv");
+  REQUIRE(a.exit_code == 0);
+  REQUIRE(b.exit_code == 0);
+  REQUIRE(c.exit_code == 0);
+  CHECK(b.err.empty());
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  CHECK(slurp(dir + "/a.json") == slurp(dir + "/b.json"));
+  CHECK(slurp(dir + "/a.csv") == slurp(dir + "/b.csv"));
+  const std::string summary = slurp(dir + "/a.csv");
+  CHECK(summary.rfind("seed,direction,termination,length_mesh,length_surface,steps,end_face", 0) == 0);
+  CHECK(std::count(summary.begin(), summary.end(), '\n') == 1 + 7 * 7);
+  CHECK(slurp(dir + "/c.csv") != summary);  // another rng seed, other vertices
+  CHECK_FALSE(std::filesystem::exists(dir + "/c.json"));
+  const auto j = nlohmann::json::parse(slurp(dir + "/a.json"));
+  CHECK(j["paths"].size() == 49);
+  CHECK(j["paths"][48]["seed"] == 6);
+  check_error("trace " + mesh + " --random-seeds 100000 --directions 2 --length 0.1", 1, "--random-seeds 100000");
+  check_error("trace " + mesh + " --directions 2 --length 0.1", 1, "give seeds");
+  check_error("trace " + mesh + " --seed v:1 --directions 2 --length 0.1 --threads 0", 2, "usage error");
+  check_error("trace " + mesh + " --seeds /nonexistent/seeds.txt --directions 2 --length 0.1", 1, "cannot read the seeds file");
+}

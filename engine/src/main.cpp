@@ -5,7 +5,13 @@
 // one line on stderr.
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
 #include <iostream>
 #include <optional>
 #include <sstream>
@@ -15,6 +21,7 @@
 #include "geotrace/engine/info.h"
 #include "geotrace/engine/model.h"
 #include "geotrace/accel/embree_scene.h"
+#include "geotrace/engine/batch.h"
 #include "geotrace/engine/output.h"
 #include "geotrace/engine/seed.h"
 #include "geotrace/engine/trace.h"
@@ -127,6 +134,9 @@ geotrace::Vec3 parse_vector(const std::string& text) {
 struct TraceArguments {
   MeshArguments mesh;
   std::vector<std::string> seeds;
+  std::string seeds_file;
+  std::size_t random_seeds = 0;
+  std::uint64_t rng_seed = 1;
   std::vector<std::string> dirs;
   std::vector<double> angles;
   int directions = 0;
@@ -135,13 +145,81 @@ struct TraceArguments {
   bool adaptive = false;
   std::string method = "png1";
   std::string projection = "normal";
-  std::string out, format;
+  std::string out, format, summary;
+  int threads = 0;
+  bool no_progress = false, quiet = false;
+};
+
+// Seeds, one per line, '#' starting a comment; errors name the file and line.
+std::vector<geotrace::Seed> read_seeds_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw geotrace::InputError(path + ": cannot read the seeds file");
+  std::vector<geotrace::Seed> seeds;
+  std::string line;
+  for (std::size_t n = 1; std::getline(in, line); ++n) {
+    line = line.substr(0, line.find('#'));
+    const std::size_t b = line.find_first_not_of(" \t\r"), e = line.find_last_not_of(" \t\r");
+    if (b == std::string::npos) continue;
+    try {
+      seeds.push_back(geotrace::parse_seed(line.substr(b, e - b + 1)));
+    } catch (const geotrace::InputError& err) {
+      throw geotrace::InputError(path + ": line " + std::to_string(n) + ": " + err.what());
+    }
+  }
+  if (seeds.empty()) throw geotrace::InputError(path + ": no seeds in the file");
+  return seeds;
+}
+
+// K distinct vertices that faces use, drawn reproducibly from `rng_seed` (a partial
+// Fisher-Yates shuffle driven by mt19937_64, whose output the C++ standard fixes).
+std::vector<geotrace::Seed> random_vertex_seeds(const geotrace::HalfedgeMesh& mesh, std::size_t k, std::uint64_t rng_seed) {
+  std::vector<std::uint32_t> used;
+  for (std::uint32_t v = 0; v < mesh.vertex_count(); ++v)
+    if (mesh.is_referenced(geotrace::Vertex{v})) used.push_back(v);
+  if (k > used.size())
+    throw geotrace::InputError("--random-seeds " + std::to_string(k) + ": the mesh has only " + std::to_string(used.size()) +
+                               " vertices in faces");
+  std::mt19937_64 rng(rng_seed);
+  std::vector<geotrace::Seed> seeds;
+  for (std::size_t i = 0; i < k; ++i) {
+    std::swap(used[i], used[i + rng() % (used.size() - i)]);
+    seeds.push_back(geotrace::parse_seed("v:" + std::to_string(used[i])));
+  }
+  return seeds;
+}
+
+// A one-line progress bar on stderr, redrawn at most every 0.2 s.
+class Progress {
+ public:
+  Progress(std::size_t total, bool enabled) : total_(total), enabled_(enabled), start_(clock::now()), last_(start_) {}
+  void update(std::size_t done) {
+    if (!enabled_) return;
+    const auto now = clock::now();
+    if (done < total_ && now - last_ < std::chrono::milliseconds(200)) return;
+    last_ = now;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double rate = elapsed > 0 ? double(done) / elapsed : 0.0;
+    const int width = 30, filled = total_ ? int(width * done / total_) : width;
+    std::fprintf(stderr, "\r[%s%s] %zu/%zu paths  %.0f paths/s  ETA %.0f s ", std::string(filled, '#').c_str(),
+                 std::string(width - filled, '.').c_str(), done, total_, rate,
+                 rate > 0 ? double(total_ - done) / rate : 0.0);
+    if (done == total_) std::fputc('\n', stderr);
+  }
+
+ private:
+  using clock = std::chrono::steady_clock;
+  std::size_t total_;
+  bool enabled_;
+  clock::time_point start_, last_;
 };
 
 int run_trace(const TraceArguments& a) {
   using namespace geotrace;
   std::vector<Seed> seeds;
   for (const std::string& s : a.seeds) seeds.push_back(parse_seed(s));
+  if (!a.seeds_file.empty())
+    for (Seed& s : read_seeds_file(a.seeds_file)) seeds.push_back(std::move(s));
+  if (seeds.empty() && a.random_seeds == 0) throw InputError("give seeds with --seed, --seeds or --random-seeds");
   const int direction_kinds = (a.dirs.empty() ? 0 : 1) + (a.angles.empty() ? 0 : 1) + (a.directions > 0 ? 1 : 0);
   if (direction_kinds != 1) throw InputError("give exactly one of --dir, --angle or --directions");
   std::vector<Vec3> dirs;
@@ -164,13 +242,15 @@ int run_trace(const TraceArguments& a) {
   const Method method = a.method == "straightest" ? Method::straightest : Method::png1;
 
   const Model model = a.mesh.load();
-  const double h = compute_stats(model.mesh).mean_edge_length;
-  TraceOptions options;
-  options.length = a.length;
-  options.step = parse_step(a.step, h);
-  options.adaptive = a.adaptive;
-  options.projection = a.projection == "parametric" ? Projection::parametric : Projection::normal;
+  BatchOptions options;
+  options.method = method;
+  options.threads = a.threads;
+  options.trace.length = a.length;
+  options.trace.step = parse_step(a.step, model.mean_edge_length);
+  options.trace.adaptive = a.adaptive;
+  options.trace.projection = a.projection == "parametric" ? Projection::parametric : Projection::normal;
 
+  for (Seed& s : random_vertex_seeds(model.mesh, a.random_seeds, a.rng_seed)) seeds.push_back(std::move(s));
   std::vector<SurfacePoint> starts;
   for (const Seed& seed : seeds) {
     if (seed.kind != Seed::Kind::point) {
@@ -182,24 +262,57 @@ int run_trace(const TraceArguments& a) {
     starts.push_back(SurfacePoint{Face{hit->face}, hit->bary});
   }
 
-  std::vector<TracedPath> paths;
-  for (std::size_t i = 0; i < starts.size(); ++i) {
-    std::vector<Vec3> start_dirs = dirs;
-    for (double angle : a.angles) start_dirs.push_back(direction_at_angle(model, starts[i], angle));
-    for (int k = 0; k < a.directions; ++k) start_dirs.push_back(direction_at_angle(model, starts[i], 360.0 * k / a.directions));
-    for (std::size_t j = 0; j < start_dirs.size(); ++j) {
-      const Vec3 n = model.surface.eval(starts[i]).normal;
-      const Vec3 t = start_dirs[j] - dot(start_dirs[j], n) * n;
-      if (!(norm(t) > 1e-9 * norm(start_dirs[j])))
-        throw InputError("seed '" + seeds[i].text + "': the direction is parallel to the surface normal there");
-      paths.push_back({i, j, normalize(t), trace(model, method, starts[i], start_dirs[j], options)});
-    }
+  // Jobs: seed-major, every seed with every direction.
+  const std::size_t per_seed = dirs.size() + a.angles.size() + std::size_t(a.directions);
+  auto job = [&](std::size_t i) {
+    BatchJob j;
+    j.seed = i / per_seed;
+    j.direction_index = i % per_seed;
+    j.start = starts[j.seed];
+    const std::size_t k = j.direction_index;
+    if (k < dirs.size())
+      j.direction = dirs[k];
+    else if (k < dirs.size() + a.angles.size())
+      j.direction = direction_at_angle(model, j.start, a.angles[k - dirs.size()]);
+    else
+      j.direction = direction_at_angle(model, j.start, 360.0 * double(k - dirs.size() - a.angles.size()) / a.directions);
+    const Vec3 n = model.surface.eval(j.start).normal;
+    const Vec3 t = j.direction - dot(j.direction, n) * n;
+    if (!(norm(t) > 1e-9 * norm(j.direction)))
+      throw InputError("seed '" + seeds[j.seed].text + "': the direction is parallel to the surface normal there");
+    j.direction = normalize(t);
+    return j;
+  };
+  const std::size_t count = starts.size() * per_seed;
+  const OutputInfo info{model.path, a.method, options.trace.length, options.trace.step, method == Method::png1};
+  Progress progress(count, !a.quiet && !a.no_progress && ::isatty(STDERR_FILENO));
+
+  auto run = [&](std::ostream* points, std::ostream* summary) {
+    std::optional<PathWriter> writer;
+    if (points) writer.emplace(*points, format, info);
+    std::optional<SummaryWriter> summaries;
+    if (summary) summaries.emplace(*summary);
+    trace_batch(model, count, job, options, [&](std::size_t i, const BatchJob& j, GeodesicPath&& path) {
+      const TracedPath t{j.seed, j.direction_index, j.direction, std::move(path)};
+      if (writer) writer->write(t);
+      if (summaries) summaries->write(t);
+      if (points && !*points) throw InputError("write failed");
+      progress.update(i + 1);
+    });
+    if (writer) writer->finish();
+  };
+  const bool to_stdout = a.out.empty() && a.summary.empty();
+  if (to_stdout) {
+    run(&std::cout, nullptr);
+  } else if (a.summary.empty()) {
+    write_file_atomically(a.out, [&](std::ostream& o) { run(&o, nullptr); });
+  } else if (a.out.empty()) {
+    write_file_atomically(a.summary, [&](std::ostream& s2) { run(nullptr, &s2); });
+  } else {
+    write_file_atomically(a.out, [&](std::ostream& o) {
+      write_file_atomically(a.summary, [&](std::ostream& s2) { run(&o, &s2); });
+    });
   }
-  const OutputInfo info{model.path, a.method, options.length, options.step, method == Method::png1};
-  if (a.out.empty())
-    write_paths(std::cout, format, info, paths);
-  else
-    write_file_atomically(a.out, [&](std::ostream& o) { write_paths(o, format, info, paths); });
   return 0;
 }
 
@@ -227,8 +340,14 @@ int main(int argc, char** argv) {
   TraceArguments trace_args;
   CLI::App* trace = app.add_subcommand("trace", "Trace geodesics from seeds in given directions");
   trace_args.mesh.add_to(*trace);
-  trace->add_option("--seed", trace_args.seeds, "Start point: v:IDX, f:FACE:B0,B1,B2, e:V0,V1:T or p:X,Y,Z (repeatable)")
-      ->required();
+  trace->add_option("--seed", trace_args.seeds, "Start point: v:IDX, f:FACE:B0,B1,B2, e:V0,V1:T or p:X,Y,Z (repeatable)");
+  trace->add_option("--seeds", trace_args.seeds_file, "File of seeds, one per line ('#' comments)");
+  trace->add_option("--random-seeds", trace_args.random_seeds, "K distinct random vertices as seeds");
+  trace->add_option("--rng-seed", trace_args.rng_seed, "Random generator seed for --random-seeds")->capture_default_str();
+  trace->add_option("--threads", trace_args.threads, "Threads (default: all cores)")->check(CLI::PositiveNumber);
+  trace->add_option("--summary", trace_args.summary, "CSV file with one row per path (seed, direction, termination, lengths, end point)");
+  trace->add_flag("--no-progress", trace_args.no_progress, "No progress bar on stderr");
+  trace->add_flag("--quiet", trace_args.quiet, "Nothing on stderr but errors");
   trace->add_option("--dir", trace_args.dirs, "Direction X,Y,Z, projected into the tangent plane (repeatable)");
   trace->add_option("--angle", trace_args.angles, "Direction as an angle in degrees from the reference direction (repeatable)");
   trace->add_option("--directions", trace_args.directions, "N evenly spaced directions per seed")

@@ -31,6 +31,30 @@ struct OutputInfo {
   bool with_surface_points = true;  // false for flat methods: surface_xyz is left out
 };
 
+// Writes paths one at a time as they come (a batch never needs to hold them all).
+class PathWriter {
+ public:
+  PathWriter(std::ostream& out, OutputFormat format, OutputInfo info);
+  void write(const TracedPath& path);
+  void finish();  // closes the document (JSON's closing brackets); call once, after the last path
+
+ private:
+  std::ostream& out_;
+  OutputFormat format_;
+  OutputInfo info_;
+  std::size_t count_ = 0, obj_vertices_ = 0;
+};
+
+// One CSV row per path: where it started, how it ended, its lengths and end point.
+class SummaryWriter {
+ public:
+  explicit SummaryWriter(std::ostream& out);
+  void write(const TracedPath& path);
+
+ private:
+  std::ostream& out_;
+};
+
 void write_paths(std::ostream& out, OutputFormat format, const OutputInfo& info, const std::vector<TracedPath>& paths);
 
 // Writes a file through `write` into a temporary file beside it, renamed over `path` only when
