@@ -277,12 +277,17 @@ int run_trace(const TraceArguments& a) {
     else
       j.direction = direction_at_angle(model, j.start, 360.0 * double(k - dirs.size() - a.angles.size()) / a.directions);
     const Vec3 n = model.surface.eval(j.start).normal;
-    const Vec3 t = j.direction - dot(j.direction, n) * n;
-    if (!(norm(t) > 1e-9 * norm(j.direction)))
-      throw InputError("seed '" + seeds[j.seed].text + "': the direction is parallel to the surface normal there");
-    j.direction = normalize(t);
+    j.direction = normalize(j.direction - dot(j.direction, n) * n);
     return j;
   };
+  // Only --dir vectors can be parallel to a seed's normal (angles are tangent by construction):
+  // check them all before anything is written.
+  for (std::size_t i = 0; i < starts.size(); ++i) {
+    const Vec3 n = model.surface.eval(starts[i]).normal;
+    for (const Vec3& d : dirs)
+      if (!(norm(d - dot(d, n) * n) > 1e-9 * norm(d)))
+        throw InputError("seed '" + seeds[i].text + "': the direction is parallel to the surface normal there");
+  }
   const std::size_t count = starts.size() * per_seed;
   const OutputInfo info{model.path, a.method, options.trace.length, options.trace.step, method == Method::png1};
   Progress progress(count, !a.quiet && !a.no_progress && ::isatty(STDERR_FILENO));
