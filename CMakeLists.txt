@@ -44,3 +44,20 @@ endif()
 if(GEOTRACE_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# Install: headers, libraries, the program and a CMake package, so that another project can
+# find_package(geotrace) and link geotrace::geotrace.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS geotrace_mesh geotrace_accel geotrace_engine geotrace_lib geotrace_warnings
+        EXPORT geotraceTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS geotrace RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY mesh/include/ accel/include/ engine/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT geotraceTargets NAMESPACE geotrace:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/geotrace)
+configure_package_config_file(cmake/geotraceConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/geotraceConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/geotrace)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/geotraceConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/geotraceConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/geotraceConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/geotrace)

@@ -7,6 +7,7 @@ add_library(geotrace_engine
   src/output.cpp
   src/expmap.cpp
   src/batch.cpp
+  src/arrays.cpp
   src/info.cpp
 )
 add_library(geotrace::engine ALIAS geotrace_engine)
@@ -17,3 +18,9 @@ target_link_libraries(geotrace_engine PUBLIC geotrace_accel nlohmann_json::nlohm
 add_executable(geotrace src/main.cpp)
 target_link_libraries(geotrace PRIVATE geotrace_engine CLI11::CLI11 geotrace_warnings)
 set_target_properties(geotrace PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# geotrace::geotrace, the one target library users link.
+add_library(geotrace_lib INTERFACE)
+target_link_libraries(geotrace_lib INTERFACE geotrace_engine)
+set_target_properties(geotrace_lib PROPERTIES EXPORT_NAME geotrace)
+add_library(geotrace::geotrace ALIAS geotrace_lib)
