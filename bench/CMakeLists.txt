@@ -2,3 +2,8 @@ add_executable(bench_surface bench_surface.cpp)
 target_link_libraries(bench_surface PRIVATE geotrace_engine geotrace_warnings)
 target_compile_definitions(bench_surface PRIVATE GEOTRACE_SHARED_MESHES="${GEOTRACE_SHARED_MESHES}")
 set_target_properties(bench_surface PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+add_executable(bench_batch bench_batch.cpp)
+target_link_libraries(bench_batch PRIVATE geotrace_engine geotrace_warnings)
+target_compile_definitions(bench_batch PRIVATE GEOTRACE_SHARED_MESHES="${GEOTRACE_SHARED_MESHES}")
+set_target_properties(bench_batch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
