@@ -1,0 +1,256 @@
+#include "geotrace/engine/expmap.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <ostream>
+#include <string>
+
+#include "geotrace/accel/closest_point.h"
+#include "geotrace/mesh/errors.h"
+
+namespace geotrace {
+namespace {
+
+using Uv = std::array<double, 2>;
+
+struct Sample {
+  Vec3 flat;     // on M
+  Vec3 surface;  // on M-hat
+  Vec3 normal;   // unit M-hat normal, oriented continuously along the ray from the seed's
+  double rho = 0.0;
+};
+
+Sample lerp(const Sample& a, const Sample& b, double w) {
+  return {a.flat + w * (b.flat - a.flat), a.surface + w * (b.surface - a.surface),
+          normalize(a.normal + w * (b.normal - a.normal)), a.rho + w * (b.rho - a.rho)};
+}
+
+// The ray's samples at arc lengths 0, delta, 2 delta, ... short of its end, and its end. The arc
+// length of a step point is the sum of the chords on M-hat before it: i delta for a fixed png1
+// step, whose sectional step lands at chord distance delta.
+std::vector<Sample> sample_ray(const Model& model, const GeodesicPath& ray, double delta, const Vec3& seed_normal) {
+  std::vector<Sample> steps;
+  for (const PathPoint& p : ray.points) {
+    if (p.crossing) continue;
+    Sample s{p.xyz, p.surface_xyz, model.surface.eval(p.point).normal, 0.0};
+    if (dot(s.normal, steps.empty() ? seed_normal : steps.back().normal) < 0.0) s.normal = -s.normal;
+    if (!steps.empty()) s.rho = steps.back().rho + norm(s.surface - steps.back().surface);
+    steps.push_back(s);
+  }
+  std::vector<Sample> samples;
+  const double end = steps.back().rho;
+  std::size_t m = 0;
+  for (std::size_t j = 0; double(j) * delta < end - 1e-9 * delta; ++j) {
+    const double s = double(j) * delta;
+    while (steps[m + 1].rho <= s) ++m;  // stops before the last step point: its rho is end > s
+    samples.push_back(lerp(steps[m], steps[m + 1], (s - steps[m].rho) / (steps[m + 1].rho - steps[m].rho)));
+    samples.back().rho = s;
+  }
+  samples.push_back(steps.back());
+  return samples;
+}
+
+// One triangle of a sector's cell, on M.
+struct Cell {
+  std::array<Vec3, 3> corner;
+  std::array<Uv, 3> uv;
+  double tol = 0.0;     // a vertex at most this far from the triangle is inside
+  bool folded = false;  // the sector's rays have crossed here or before
+  Vec3 lo, hi;          // bounding box grown by tol
+};
+
+struct Sector {
+  std::vector<Cell> cells;
+  Vec3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+};
+
+Vec3 min(const Vec3& a, const Vec3& b) { return {std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)}; }
+Vec3 max(const Vec3& a, const Vec3& b) { return {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)}; }
+bool in_box(const Vec3& p, const Vec3& lo, const Vec3& hi) {
+  return p.x >= lo.x && p.y >= lo.y && p.z >= lo.z && p.x <= hi.x && p.y <= hi.y && p.z <= hi.z;
+}
+
+// The cells between rays a and b (b at the larger angle): the samples of equal index on both,
+// a triangle at the seed, then quads. `ua`, `ub` are the rays' unit directions in uv.
+Sector make_sector(const std::vector<Sample>& a, const std::vector<Sample>& b, const Uv& ua, const Uv& ub) {
+  Sector sector;
+  bool folded = false;
+  const std::size_t count = std::min(a.size(), b.size());
+  for (std::size_t j = 0; j + 1 < count; ++j) {
+    // Counter-clockwise about the normal: out along a, back along b (the seed once at j = 0).
+    const std::array<const Sample*, 4> quad{&a[j], &a[j + 1], &b[j + 1], &b[j]};
+    const std::array<Uv, 4> uv{Uv{a[j].rho * ua[0], a[j].rho * ua[1]}, Uv{a[j + 1].rho * ua[0], a[j + 1].rho * ua[1]},
+                               Uv{b[j + 1].rho * ub[0], b[j + 1].rho * ub[1]}, Uv{b[j].rho * ub[0], b[j].rho * ub[1]}};
+    const std::size_t n = j == 0 ? 3 : 4;
+    Vec3 normal;
+    double offset = 0.0, bend = 0.0, diameter = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      normal += quad[i]->normal;
+      offset = std::max(offset, norm(quad[i]->flat - quad[i]->surface));
+      for (std::size_t k = 0; k < n; ++k) {
+        bend = std::max(bend, std::abs(dot(quad[k]->surface - quad[i]->surface, quad[i]->normal)));
+        diameter = std::max(diameter, norm(quad[k]->flat - quad[i]->flat));
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3& p = quad[(i + n - 1) % n]->flat;
+      const Vec3& v = quad[i]->flat;
+      const Vec3& q = quad[(i + 1) % n]->flat;
+      if (!(dot(cross(v - p, q - v), normal) > 0.0)) folded = true;
+    }
+    const double tol = bend + 2.0 * offset + 1e-3 * diameter;
+    for (std::size_t t = 0; t + 2 < n; ++t) {  // (0, 1, 2), then (0, 2, 3) for a quad
+      Cell cell;
+      cell.corner = {quad[0]->flat, quad[t + 1]->flat, quad[t + 2]->flat};
+      cell.uv = {uv[0], uv[t + 1], uv[t + 2]};
+      cell.tol = tol;
+      cell.folded = folded;
+      const Vec3 grow{tol, tol, tol};
+      cell.lo = min(min(cell.corner[0], cell.corner[1]), cell.corner[2]) - grow;
+      cell.hi = max(max(cell.corner[0], cell.corner[1]), cell.corner[2]) + grow;
+      sector.lo = min(sector.lo, cell.lo);
+      sector.hi = max(sector.hi, cell.hi);
+      sector.cells.push_back(cell);
+    }
+  }
+  return sector;
+}
+
+// Barycentrics of x's projection onto the plane of triangle t, unclamped (a vertex slightly
+// outside extrapolates); the triangle has area: a folded cell is never asked.
+std::array<double, 3> plane_bary(const Vec3& x, const std::array<Vec3, 3>& t) {
+  const Vec3 n = cross(t[1] - t[0], t[2] - t[0]);
+  const double area2 = norm2(n);
+  const double l1 = dot(cross(t[2] - x, t[0] - x), n) / area2, l2 = dot(cross(t[0] - x, t[1] - x), n) / area2;
+  return {1.0 - l1 - l2, l1, l2};
+}
+
+enum class Located { outside, mapped, ambiguous };
+
+struct Location {
+  Located state = Located::outside;
+  Uv uv{};
+};
+
+// Every cell within its tolerance of x; the nearest gives the uv when all of them agree to within
+// `agree` (a box of that side in uv) and none is folded.
+Location locate(const std::vector<Sector>& sectors, const Vec3& x, double agree) {
+  Location out;
+  double best = HUGE_VAL;
+  Uv lo{HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL};
+  for (const Sector& sector : sectors) {
+    if (!in_box(x, sector.lo, sector.hi)) continue;
+    for (const Cell& cell : sector.cells) {
+      if (!in_box(x, cell.lo, cell.hi)) continue;
+      const ClosestOnTriangle c = closest_point_on_triangle(x, cell.corner[0], cell.corner[1], cell.corner[2]);
+      if (!(c.distance2 <= cell.tol * cell.tol)) continue;
+      if (cell.folded) return {Located::ambiguous, {}};
+      const std::array<double, 3> l = plane_bary(x, cell.corner);
+      Uv uv{};
+      for (int i = 0; i < 3; ++i)
+        for (int d = 0; d < 2; ++d) uv[d] += l[i] * cell.uv[i][d];
+      for (int d = 0; d < 2; ++d) {
+        lo[d] = std::min(lo[d], uv[d]);
+        hi[d] = std::max(hi[d], uv[d]);
+      }
+      if (c.distance2 < best) {
+        best = c.distance2;
+        out = {Located::mapped, uv};
+      }
+    }
+  }
+  if (out.state == Located::mapped && (hi[0] - lo[0] > agree || hi[1] - lo[1] > agree)) return {Located::ambiguous, {}};
+  return out;
+}
+
+}  // namespace
+
+ExpMap compute_expmap(const Model& model, const SurfacePoint& seed, const ExpMapOptions& options) {
+  if (!(options.radius > 0.0) || !std::isfinite(options.radius))
+    throw InputError("expmap: radius must be a positive finite number, got " + std::to_string(options.radius));
+  if (options.directions < 3)
+    throw InputError("expmap: at least 3 directions are needed, got " + std::to_string(options.directions));
+  const double delta = options.trace.step;
+  if (!(delta > 0.0) || !std::isfinite(delta))
+    throw InputError("expmap: step must be a positive finite number, got " + std::to_string(delta));
+  if (!seed.face.valid() || seed.face.idx() >= model.mesh.face_count() ||
+      !std::all_of(seed.bary.begin(), seed.bary.end(), [](double b) { return std::isfinite(b); }))
+    throw InputError("expmap: the seed is not a point of the mesh");
+
+  ExpMap map;
+  map.seed = seed;
+  map.radius = options.radius;
+  const std::size_t n = std::size_t(options.directions);
+  TraceOptions trace_options = options.trace;
+  trace_options.length = options.radius;
+  const Vec3 seed_normal = model.surface.eval(seed).normal;
+  map.rays.resize(n);
+  std::vector<std::vector<Sample>> samples(n);
+  tbb::parallel_for(std::size_t(0), n, [&](std::size_t k) {
+    map.rays[k] = trace(model, options.method, seed, direction_at_angle(model, seed, 360.0 * double(k) / double(n)),
+                        trace_options);
+    samples[k] = sample_ray(model, map.rays[k], delta, seed_normal);
+  });
+
+  std::vector<Sector> sectors(n);
+  tbb::parallel_for(std::size_t(0), n, [&](std::size_t k) {
+    auto direction = [n](std::size_t i) {
+      const double theta = 2.0 * std::numbers::pi * double(i) / double(n);
+      return Uv{std::cos(theta), std::sin(theta)};
+    };
+    sectors[k] = make_sector(samples[k], samples[(k + 1) % n], direction(k), direction(k + 1));
+  });
+
+  const HalfedgeMesh& mesh = model.mesh;
+  std::vector<Location> located(mesh.vertex_count());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.vertex_count()), [&](const auto& range) {
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      const Vertex vertex{std::uint32_t(v)};
+      if (mesh.is_referenced(vertex)) located[v] = locate(sectors, mesh.position(vertex), delta);
+    }
+  });
+  map.uv.resize(mesh.vertex_count());
+  for (std::size_t v = 0; v < located.size(); ++v) {
+    if (located[v].state == Located::mapped) {
+      map.uv[v] = located[v].uv;
+      ++map.inside;
+    }
+    map.ambiguous += located[v].state == Located::ambiguous;
+  }
+  return map;
+}
+
+void write_expmap_obj(std::ostream& out, const Model& model, const ExpMap& map) {
+  const HalfedgeMesh& mesh = model.mesh;
+  const auto precision = out.precision(17);
+  const auto& b = map.seed.bary;
+  out << "# geotrace exponential map (geodesic polar coordinates) on " << model.path << "\n"
+      << "# seed f:" << map.seed.face.idx() << ":" << b[0] << "," << b[1] << "," << b[2] << " radius " << map.radius
+      << " directions " << map.rays.size() << "\n"
+      << "# vertices " << mesh.vertex_count() << " with uv " << map.inside << " ambiguous " << map.ambiguous << "\n";
+  for (const Vec3& p : mesh.positions()) out << "v " << p.x << " " << p.y << " " << p.z << "\n";
+  std::vector<std::size_t> texture(mesh.vertex_count(), 0);  // 1-based vt index, 0 = none
+  std::size_t count = 0;
+  for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
+    if (!map.uv[v]) continue;
+    texture[v] = ++count;
+    out << "vt " << (*map.uv[v])[0] << " " << (*map.uv[v])[1] << "\n";
+  }
+  for (std::size_t f = 0; f < mesh.face_count(); ++f) {
+    const auto& c = mesh.corners(Face{std::uint32_t(f)});
+    const bool textured = std::all_of(c.begin(), c.end(), [&](Vertex v) { return texture[v.idx()] != 0; });
+    out << "f";
+    for (const Vertex v : c) {
+      out << " " << v.idx() + 1;
+      if (textured) out << "/" << texture[v.idx()];
+    }
+    out << "\n";
+  }
+  out.precision(precision);
+}
+
+}  // namespace geotrace

@@ -101,7 +101,9 @@ class Png1Tracer {
   // The point of M-hat in the plane through x with normal b at chord distance delta from x, on
   // the side of t, found by Newton from `at`. Returns it in `at`. Records the edge and vertex
   // crossings between the start and the solution in `crossings` when given.
-  Section section(SurfacePoint& at, const Vec3& x, const Vec3& t, const Vec3& b, double delta,
+  // `bend` is the curve's curvature vector at x (k_n N): the first guess aims at
+  // x + delta t + delta^2 / 2 bend, a second-order prediction of the geodesic.
+  Section section(SurfacePoint& at, const Vec3& x, const Vec3& t, const Vec3& b, const Vec3& bend, double delta,
                   std::vector<SurfacePoint>* crossings) const;
 
   // Moves `at` towards `target` (barycentrics of at.face). Stops at the first edge crossed and
@@ -439,12 +441,12 @@ bool Png1Tracer::advance(SurfacePoint& at, const Bary& target, std::vector<Surfa
   return true;
 }
 
-Png1Tracer::Section Png1Tracer::section(SurfacePoint& at, const Vec3& x, const Vec3& t, const Vec3& b, double delta,
-                                        std::vector<SurfacePoint>* crossings) const {
+Png1Tracer::Section Png1Tracer::section(SurfacePoint& at, const Vec3& x, const Vec3& t, const Vec3& b, const Vec3& bend,
+                                        double delta, std::vector<SurfacePoint>* crossings) const {
   const std::size_t first_crossing = crossings ? crossings->size() : 0;
   // Initial guess: walk the tangent displacement delta * t across the patches, a chart step at
   // a time (each hop aims at x + delta t from where the last one stopped).
-  const Vec3 aim = x + delta * t;
+  const Vec3 aim = x + delta * t + (0.5 * delta * delta) * bend;
   for (int hop = 0;; ++hop) {
     if (hop == 64) return Section::failed;
     const SurfaceSample s = surface_.eval(at);
@@ -538,6 +540,7 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
     double delta = std::min(delta0, remaining);
     const Vec3 n = shape.sample.normal;
     const Vec3 b = cross(t, n);
+    const Vec3 v1 = rhs(shape, t);  // the first RK4 stage, also the curvature vector k_n N
     // The seed paper's adaptive step (§6.3): where |dN| < tol = h / 64 take the step straight
     // (no tangent update); elsewhere shrink it to 0.9 delta tol / |dN|, at most 64 times. The
     // paper leaves |dN| undefined; tol is a length, so we read |dN| as delta |N(s + delta) - N(s)|,
@@ -546,7 +549,7 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
     bool straight = false;
     if (options_.adaptive) {
       SurfacePoint trial = at;
-      if (section(trial, x, t, b, delta, nullptr) == Section::ok) {
+      if (section(trial, x, t, b, v1, delta, nullptr) == Section::ok) {
         const Vec3 n1 = surface_.eval(trial).normal;
         const double dn = delta * std::min(norm(n1 - n), norm(n1 + n));  // normals may flip across a twist
         const double tol = model_.mean_edge_length / 64.0;
@@ -562,8 +565,8 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
       crossings.clear();
       half = at;
       full = at;
-      const Section sh = straight ? Section::ok : section(half, x, t, b, 0.5 * delta, nullptr);
-      status = section(full, x, t, b, delta, &crossings);
+      const Section sh = straight ? Section::ok : section(half, x, t, b, v1, 0.5 * delta, nullptr);
+      status = section(full, x, t, b, v1, delta, &crossings);
       if (status == Section::ok && sh == Section::ok) break;
       if (status == Section::boundary) break;
     }
@@ -588,7 +591,6 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
     Vec3 t_next = t;
     if (!straight) {
       const Png1Surface::ShapeSample mid = surface_.shape(half.face, half.bary);
-      const Vec3 v1 = rhs(shape, t);
       const Vec3 v2 = rhs(mid, t + (0.5 * delta) * v1);
       const Vec3 v3 = rhs(mid, t + (0.5 * delta) * v2);
       const Vec3 v4 = rhs(end, t + delta * v3);
