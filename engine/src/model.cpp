@@ -1,5 +1,7 @@
 #include "geotrace/engine/model.h"
 
+#include <tbb/task_group.h>
+
 #include <algorithm>
 
 #include "geotrace/mesh/io.h"
@@ -20,12 +22,22 @@ Model make_model(TriangleSoup soup, const LoadOptions& options) {
   model.file_has_normals = !soup.corner_normals.empty() &&
                            std::all_of(soup.corner_normals.begin(), soup.corner_normals.end(),
                                        [](const Vec3& n) { return norm2(n) > 0.0; });
-  model.normals = compute_corner_normals(model.mesh, soup.corner_normals, options.normals, soup.source);
-  model.surface = Png1Surface(model.mesh, model.normals, options.surface);
-  std::vector<std::array<std::uint32_t, 3>> triangles(model.mesh.face_count());
-  for (std::size_t f = 0; f < triangles.size(); ++f)
-    for (int i = 0; i < 3; ++i) triangles[f][i] = model.mesh.corners(Face{std::uint32_t(f)})[i].idx();
-  model.scene.emplace(model.mesh.positions(), triangles);
+  // The BVH needs only the mesh: build it while the normals and the surface are computed.
+  tbb::task_group group;
+  group.run([&] {
+    std::vector<std::array<std::uint32_t, 3>> triangles(model.mesh.face_count());
+    for (std::size_t f = 0; f < triangles.size(); ++f)
+      for (int i = 0; i < 3; ++i) triangles[f][i] = model.mesh.corners(Face{std::uint32_t(f)})[i].idx();
+    model.scene.emplace(model.mesh.positions(), triangles);
+  });
+  try {
+    model.normals = compute_corner_normals(model.mesh, soup.corner_normals, options.normals, soup.source);
+    model.surface = Png1Surface(model.mesh, model.normals, options.surface);
+  } catch (...) {
+    group.wait();
+    throw;
+  }
+  group.wait();
   return model;
 }
 
