@@ -271,3 +271,27 @@ TEST_CASE("geotrace trace batches: seeds files, reproducible random seeds, summa
   check_error("trace " + mesh + " --seed v:1 --directions 2 --length 0.1 --threads 0", 2, "usage error");
   check_error("trace " + mesh + " --seeds /nonexistent/seeds.txt --directions 2 --length 0.1", 1, "cannot read the seeds file");
 }
+
+TEST_CASE("geotrace expmap writes the mesh with polar texture coordinates; bad options exit 1") {
+  const std::string mesh = write_obj(make_icosphere(3), "ico.obj");
+  const std::string out = test::temp_dir() + "/disc.obj";
+  const test::CommandResult r = run_geotrace("expmap " + mesh + " --normals file --seed v:0 --radius 1.0 --directions 60 --out " + out);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.err.empty());
+  std::ifstream in(out);
+  std::string line;
+  std::size_t v = 0, vt = 0, textured = 0;
+  while (std::getline(in, line)) {
+    v += line.rfind("v ", 0) == 0;
+    vt += line.rfind("vt ", 0) == 0;
+    textured += line.rfind("f ", 0) == 0 && line.find('/') != std::string::npos;
+  }
+  CHECK(v == 642);
+  CHECK(vt > 100);   // the vertices of the disc of radius 1 (a fifth of the sphere's area)
+  CHECK(vt < 200);
+  CHECK(textured > 150);
+  check_error("expmap " + mesh + " --seed v:0 --radius 0 --out " + out, 1, "--radius");
+  check_error("expmap " + mesh + " --seed v:9999 --radius 1 --out " + out, 1, "out of range");
+  check_error("expmap " + mesh + " --seed v:0 --radius 1 --directions 2 --out " + out, 2, "usage error");
+  check_error("expmap " + mesh + " --seed v:0 --radius 1", 2, "--out");
+}

@@ -18,27 +18,30 @@ namespace {
 using Uv = std::array<double, 2>;
 
 struct Sample {
-  Vec3 flat;     // on M
-  Vec3 surface;  // on M-hat
-  Vec3 normal;   // unit M-hat normal, oriented continuously along the ray from the seed's
+  Vec3 flat;    // on M
+  Vec3 lifted;  // the M-hat point at the same face coordinates
+  Vec3 normal;  // unit M-hat normal there, oriented continuously along the ray from the seed's
   double rho = 0.0;
 };
 
 Sample lerp(const Sample& a, const Sample& b, double w) {
-  return {a.flat + w * (b.flat - a.flat), a.surface + w * (b.surface - a.surface),
+  return {a.flat + w * (b.flat - a.flat), a.lifted + w * (b.lifted - a.lifted),
           normalize(a.normal + w * (b.normal - a.normal)), a.rho + w * (b.rho - a.rho)};
 }
 
 // The ray's samples at arc lengths 0, delta, 2 delta, ... short of its end, and its end. The arc
-// length of a step point is the sum of the chords on M-hat before it: i delta for a fixed png1
-// step, whose sectional step lands at chord distance delta.
+// length of a step point is the sum of the chords between the traced curve's points before it
+// (surface_xyz): i delta for a fixed png1 step, whose sectional step lands at chord distance delta.
 std::vector<Sample> sample_ray(const Model& model, const GeodesicPath& ray, double delta, const Vec3& seed_normal) {
   std::vector<Sample> steps;
+  const PathPoint* previous = nullptr;
   for (const PathPoint& p : ray.points) {
     if (p.crossing) continue;
-    Sample s{p.xyz, p.surface_xyz, model.surface.eval(p.point).normal, 0.0};
+    const SurfaceSample lifted = model.surface.eval(p.point);
+    Sample s{p.xyz, lifted.position, lifted.normal, 0.0};
     if (dot(s.normal, steps.empty() ? seed_normal : steps.back().normal) < 0.0) s.normal = -s.normal;
-    if (!steps.empty()) s.rho = steps.back().rho + norm(s.surface - steps.back().surface);
+    if (previous) s.rho = steps.back().rho + norm(p.surface_xyz - previous->surface_xyz);
+    previous = &p;
     steps.push_back(s);
   }
   std::vector<Sample> samples;
@@ -54,11 +57,13 @@ std::vector<Sample> sample_ray(const Model& model, const GeodesicPath& ray, doub
   return samples;
 }
 
-// One triangle of a sector's cell, on M.
+// A cell of a sector: corners a[j], a[j+1], b[j+1], b[j] on M, counter-clockwise about the
+// normal (the seed twice in the first cell).
 struct Cell {
-  std::array<Vec3, 3> corner;
-  std::array<Uv, 3> uv;
-  double tol = 0.0;     // a vertex at most this far from the triangle is inside
+  std::array<Vec3, 4> corner;
+  std::array<Uv, 4> uv;
+  Vec3 axis_u, axis_v;  // an orthonormal frame of the best-fit plane
+  double tol = 0.0;     // a vertex at most this far from the cell is inside
   bool folded = false;  // the sector's rays have crossed here or before
   Vec3 lo, hi;          // bounding box grown by tol
 };
@@ -81,18 +86,19 @@ Sector make_sector(const std::vector<Sample>& a, const std::vector<Sample>& b, c
   bool folded = false;
   const std::size_t count = std::min(a.size(), b.size());
   for (std::size_t j = 0; j + 1 < count; ++j) {
-    // Counter-clockwise about the normal: out along a, back along b (the seed once at j = 0).
     const std::array<const Sample*, 4> quad{&a[j], &a[j + 1], &b[j + 1], &b[j]};
-    const std::array<Uv, 4> uv{Uv{a[j].rho * ua[0], a[j].rho * ua[1]}, Uv{a[j + 1].rho * ua[0], a[j + 1].rho * ua[1]},
-                               Uv{b[j + 1].rho * ub[0], b[j + 1].rho * ub[1]}, Uv{b[j].rho * ub[0], b[j].rho * ub[1]}};
-    const std::size_t n = j == 0 ? 3 : 4;
+    const std::size_t n = j == 0 ? 3 : 4;  // the first cell is a triangle
+    Cell cell;
     Vec3 normal;
     double offset = 0.0, bend = 0.0, diameter = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = 0; i < 4; ++i) {
+      cell.corner[i] = quad[i]->flat;
+      const Uv& direction = i < 2 ? ua : ub;
+      cell.uv[i] = {quad[i]->rho * direction[0], quad[i]->rho * direction[1]};
       normal += quad[i]->normal;
-      offset = std::max(offset, norm(quad[i]->flat - quad[i]->surface));
-      for (std::size_t k = 0; k < n; ++k) {
-        bend = std::max(bend, std::abs(dot(quad[k]->surface - quad[i]->surface, quad[i]->normal)));
+      offset = std::max(offset, norm(quad[i]->flat - quad[i]->lifted));
+      for (std::size_t k = 0; k < 4; ++k) {
+        bend = std::max(bend, std::abs(dot(quad[k]->lifted - quad[i]->lifted, quad[i]->normal)));
         diameter = std::max(diameter, norm(quad[k]->flat - quad[i]->flat));
       }
     }
@@ -102,31 +108,46 @@ Sector make_sector(const std::vector<Sample>& a, const std::vector<Sample>& b, c
       const Vec3& q = quad[(i + 1) % n]->flat;
       if (!(dot(cross(v - p, q - v), normal) > 0.0)) folded = true;
     }
-    const double tol = bend + 2.0 * offset + 1e-3 * diameter;
-    for (std::size_t t = 0; t + 2 < n; ++t) {  // (0, 1, 2), then (0, 2, 3) for a quad
-      Cell cell;
-      cell.corner = {quad[0]->flat, quad[t + 1]->flat, quad[t + 2]->flat};
-      cell.uv = {uv[0], uv[t + 1], uv[t + 2]};
-      cell.tol = tol;
-      cell.folded = folded;
-      const Vec3 grow{tol, tol, tol};
-      cell.lo = min(min(cell.corner[0], cell.corner[1]), cell.corner[2]) - grow;
-      cell.hi = max(max(cell.corner[0], cell.corner[1]), cell.corner[2]) + grow;
-      sector.lo = min(sector.lo, cell.lo);
-      sector.hi = max(sector.hi, cell.hi);
-      sector.cells.push_back(cell);
-    }
+    const auto& c = cell.corner;
+    const Vec3 plane_normal = normalize(cross(c[2] - c[0], c[3] - c[1]));  // the diagonals' (Newell's) normal
+    const Vec3 radial = c[1] - c[0] + c[2] - c[3];
+    cell.axis_u = normalize(radial - dot(radial, plane_normal) * plane_normal);
+    cell.axis_v = cross(plane_normal, cell.axis_u);
+    cell.tol = bend + 2.0 * offset + 1e-3 * diameter;
+    cell.folded = folded;
+    const Vec3 grow{cell.tol, cell.tol, cell.tol};
+    cell.lo = min(min(c[0], c[1]), min(c[2], c[3])) - grow;
+    cell.hi = max(max(c[0], c[1]), max(c[2], c[3])) + grow;
+    sector.lo = min(sector.lo, cell.lo);
+    sector.hi = max(sector.hi, cell.hi);
+    sector.cells.push_back(cell);
   }
   return sector;
 }
 
-// Barycentrics of x's projection onto the plane of triangle t, unclamped (a vertex slightly
-// outside extrapolates); the triangle has area: a folded cell is never asked.
-std::array<double, 3> plane_bary(const Vec3& x, const std::array<Vec3, 3>& t) {
-  const Vec3 n = cross(t[1] - t[0], t[2] - t[0]);
-  const double area2 = norm2(n);
-  const double l1 = dot(cross(t[2] - x, t[0] - x), n) / area2, l2 = dot(cross(t[0] - x, t[1] - x), n) / area2;
-  return {1.0 - l1 - l2, l1, l2};
+double cross2(const Uv& a, const Uv& b) { return a[0] * b[1] - a[1] * b[0]; }
+
+// Parameters (s, t) of x's projection onto the cell's plane under the bilinear map
+// c0 + s (c1 - c0) + t (c3 - c0) + s t (c0 - c1 + c2 - c3): the root of the quadratic in t
+// nearest to [0, 1], unclamped (a vertex slightly outside extrapolates). None when the
+// projection lies where the map has no preimage.
+std::optional<Uv> invert_bilinear(const Cell& cell, const Vec3& x) {
+  const auto& c = cell.corner;
+  auto flat = [&](const Vec3& d) { return Uv{dot(d, cell.axis_u), dot(d, cell.axis_v)}; };
+  const Uv h = flat(x - c[0]), e = flat(c[1] - c[0]), f = flat(c[3] - c[0]), g = flat(c[0] - c[1] + c[2] - c[3]);
+  const double k2 = cross2(g, f), k1 = cross2(e, f) + cross2(h, g), k0 = cross2(h, e);
+  const double disc = k1 * k1 - 4.0 * k0 * k2;
+  if (!(disc >= 0.0)) return std::nullopt;
+  const double q = -0.5 * (k1 + std::copysign(std::sqrt(disc), k1));
+  auto off = [](double t) { return std::max({0.0, -t, t - 1.0}); };
+  double t = 0.5;  // x at the seed (h = 0 in the first cell): any t
+  if (q != 0.0) t = k0 / q;
+  if (k2 != 0.0 && (q == 0.0 || off(q / k2) < off(t))) t = q / k2;
+  const Uv along{e[0] + t * g[0], e[1] + t * g[1]};
+  const double length2 = along[0] * along[0] + along[1] * along[1];
+  if (!(length2 > 0.0)) return std::nullopt;
+  const double s = ((h[0] - t * f[0]) * along[0] + (h[1] - t * f[1]) * along[1]) / length2;
+  return Uv{s, t};
 }
 
 enum class Located { outside, mapped, ambiguous };
@@ -136,8 +157,8 @@ struct Location {
   Uv uv{};
 };
 
-// Every cell within its tolerance of x; the nearest gives the uv when all of them agree to within
-// `agree` (a box of that side in uv) and none is folded.
+// Every cell within its tolerance of x (distance to the cell's two triangles); the nearest gives
+// the uv when all of them agree to within `agree` (a box of that side in uv) and none is folded.
 Location locate(const std::vector<Sector>& sectors, const Vec3& x, double agree) {
   Location out;
   double best = HUGE_VAL;
@@ -146,19 +167,28 @@ Location locate(const std::vector<Sector>& sectors, const Vec3& x, double agree)
     if (!in_box(x, sector.lo, sector.hi)) continue;
     for (const Cell& cell : sector.cells) {
       if (!in_box(x, cell.lo, cell.hi)) continue;
-      const ClosestOnTriangle c = closest_point_on_triangle(x, cell.corner[0], cell.corner[1], cell.corner[2]);
-      if (!(c.distance2 <= cell.tol * cell.tol)) continue;
+      const auto& c = cell.corner;
+      const double distance2 = std::min(closest_point_on_triangle(x, c[0], c[1], c[2]).distance2,
+                                        closest_point_on_triangle(x, c[0], c[2], c[3]).distance2);
+      if (!(distance2 <= cell.tol * cell.tol)) continue;
       if (cell.folded) return {Located::ambiguous, {}};
-      const std::array<double, 3> l = plane_bary(x, cell.corner);
+      const std::optional<Uv> st = invert_bilinear(cell, x);
+      // A vertex above the kink between two cells may project just outside both; allow 5% of
+      // the cell (the gap is about the vertex's height times the kink angle), no more: beyond
+      // the rim of the disc there is no extrapolation.
+      constexpr double margin = 0.05;
+      if (!st || std::min((*st)[0], (*st)[1]) < -margin || std::max((*st)[0], (*st)[1]) > 1.0 + margin) continue;
+      const auto [s, t] = *st;
+      const std::array<double, 4> w{(1 - s) * (1 - t), s * (1 - t), s * t, (1 - s) * t};
       Uv uv{};
-      for (int i = 0; i < 3; ++i)
-        for (int d = 0; d < 2; ++d) uv[d] += l[i] * cell.uv[i][d];
+      for (int i = 0; i < 4; ++i)
+        for (int d = 0; d < 2; ++d) uv[d] += w[i] * cell.uv[i][d];
       for (int d = 0; d < 2; ++d) {
         lo[d] = std::min(lo[d], uv[d]);
         hi[d] = std::max(hi[d], uv[d]);
       }
-      if (c.distance2 < best) {
-        best = c.distance2;
+      if (distance2 < best) {
+        best = distance2;
         out = {Located::mapped, uv};
       }
     }
@@ -202,7 +232,7 @@ ExpMap compute_expmap(const Model& model, const SurfacePoint& seed, const ExpMap
       const double theta = 2.0 * std::numbers::pi * double(i) / double(n);
       return Uv{std::cos(theta), std::sin(theta)};
     };
-    sectors[k] = make_sector(samples[k], samples[(k + 1) % n], direction(k), direction(k + 1));
+    sectors[k] = make_sector(samples[k], samples[(k + 1) % n], direction(k), direction((k + 1) % n));
   });
 
   const HalfedgeMesh& mesh = model.mesh;
@@ -228,7 +258,8 @@ void write_expmap_obj(std::ostream& out, const Model& model, const ExpMap& map) 
   const HalfedgeMesh& mesh = model.mesh;
   const auto precision = out.precision(17);
   const auto& b = map.seed.bary;
-  out << "# geotrace exponential map (geodesic polar coordinates) on " << model.path << "\n"
+  out << "# geotrace exponential map (geodesic polar coordinates)" << (model.path.empty() ? "" : " on " + model.path)
+      << "\n"
       << "# seed f:" << map.seed.face.idx() << ":" << b[0] << "," << b[1] << "," << b[2] << " radius " << map.radius
       << " directions " << map.rays.size() << "\n"
       << "# vertices " << mesh.vertex_count() << " with uv " << map.inside << " ambiguous " << map.ambiguous << "\n";

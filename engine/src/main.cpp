@@ -22,6 +22,7 @@
 #include "geotrace/engine/model.h"
 #include "geotrace/accel/embree_scene.h"
 #include "geotrace/engine/batch.h"
+#include "geotrace/engine/expmap.h"
 #include "geotrace/engine/output.h"
 #include "geotrace/engine/seed.h"
 #include "geotrace/engine/trace.h"
@@ -321,6 +322,40 @@ int run_trace(const TraceArguments& a) {
   return 0;
 }
 
+struct ExpmapArguments {
+  MeshArguments mesh;
+  std::string seed;
+  double radius = 0.0;
+  int directions = 60;
+  std::string step = "0.0625h";
+  std::string method = "png1";
+  std::string out;
+};
+
+// `geotrace expmap`: local polar coordinates around a seed, written as texture coordinates.
+int run_expmap(const ExpmapArguments& a) {
+  using namespace geotrace;
+  const Seed seed = parse_seed(a.seed);
+  if (!(a.radius > 0.0) || !std::isfinite(a.radius)) throw InputError("--radius must be a positive finite number");
+  const Model model = a.mesh.load();
+  SurfacePoint start;
+  if (seed.kind == Seed::Kind::point) {
+    const auto hit = model.scene->closest_point({seed.values[0], seed.values[1], seed.values[2]});
+    if (!hit) throw InputError("seed '" + seed.text + "': no closest point on the mesh");
+    start = SurfacePoint{Face{hit->face}, hit->bary};
+  } else {
+    start = resolve_seed(model.mesh, seed);
+  }
+  ExpMapOptions options;
+  options.radius = a.radius;
+  options.directions = a.directions;
+  options.method = a.method == "straightest" ? Method::straightest : Method::png1;
+  options.trace.step = parse_step(a.step, model.mean_edge_length);
+  const ExpMap map = compute_expmap(model, start, options);
+  write_file_atomically(a.out, [&](std::ostream& o) { write_expmap_obj(o, model, map); });
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -372,6 +407,20 @@ int main(int argc, char** argv) {
   trace->add_option("--format", trace_args.format, "json, csv or obj (default: from --out's extension, else json)")
       ->check(CLI::IsMember({"json", "csv", "obj"}));
 
+  ExpmapArguments expmap_args;
+  CLI::App* expmap = app.add_subcommand("expmap", "Exponential map: local polar coordinates around a seed, as an OBJ with vt");
+  expmap_args.mesh.add_to(*expmap);
+  expmap->add_option("--seed", expmap_args.seed, "Centre: v:IDX, f:FACE:B0,B1,B2, e:V0,V1:T or p:X,Y,Z")->required();
+  expmap->add_option("--radius", expmap_args.radius, "Geodesic radius of the disc")->required();
+  expmap->add_option("--directions", expmap_args.directions, "Radial geodesics")
+      ->capture_default_str()
+      ->check(CLI::Range(3, 1000000));
+  expmap->add_option("--step", expmap_args.step, "Step: a multiple of h (0.0625h) or absolute")->capture_default_str();
+  expmap->add_option("--method", expmap_args.method, "png1 or straightest")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"png1", "straightest"}));
+  expmap->add_option("--out", expmap_args.out, "Output OBJ: the mesh with vt = polar coordinates mapped to the plane")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -394,6 +443,8 @@ int main(int argc, char** argv) {
       run_eval(eval_mesh.load(), eval_at, eval_json);
     } else if (trace->parsed()) {
       run_trace(trace_args);
+    } else if (expmap->parsed()) {
+      run_expmap(expmap_args);
     }
     std::cout.flush();
     if (!std::cout) return report("error", "cannot write to standard output", exit_input_error);

@@ -1,29 +1,29 @@
 // The discrete exponential map: geodesic polar coordinates on a disc around a seed
 // (design/algorithm.md §7, the seed paper's Fig. 11).
 //
-// N rays of length r leave the seed at angles theta_k = 2 pi k / N (direction_at_angle's
-// convention: counter-clockwise about the M-hat normal at the seed, from its reference edge).
-// Each ray is sampled at arc lengths 0, delta, 2 delta, ... and at its end (delta = the trace
-// step; for a fixed png1 step these are its step points, otherwise the step points are
-// interpolated linearly in arc length). Sample j of ray k has uv = rho_j (cos theta_k, sin theta_k).
-// The sector between rays k and k + 1 (cyclic) is cut into cells by the samples of equal index
-// on both rays, the first a triangle at the seed, the others quads split along the diagonal
-// k[j] - (k+1)[j+1]; a sector ends where the shorter of its rays ends (a boundary, a degenerate
-// step). The cells are built on the rays' points on M (PathPoint::xyz). A mesh vertex is in a
-// cell's triangle when its distance from the triangle is at most tol = b + 2 o + 1e-3 d: b the
-// bend of M-hat over the cell (the largest height of one corner's M-hat point above another's
-// tangent plane, about 4 times the chord plane's sagitta), o the largest distance between a
-// corner's point on M and on M-hat (the vertex lies on both surfaces; the corners on M may sit
-// that far below), d the cell's diameter (a floor for flat cells). Its uv is interpolated
-// linearly in the triangle's barycentrics (of the closest point). The corners' Cartesian uv are
-// interpolated, not (rho, theta): this is exact on a plane, and on the unit sphere the error
-// between rays spaced dtheta apart is (rho - sin rho)(1 - cos(dtheta / 2)) instead of
-// sin(rho)(1 - cos(dtheta / 2)) (the chord's sagitta), 6 times smaller at rho = 1. Hits in several
-// cells (near shared edges) must agree to within delta and the nearest one wins; otherwise the
-// vertex is covered twice (rays of different sectors crossed) and is `ambiguous`. So is a vertex
-// in a folded cell: a cell whose corners do not all turn counter-clockwise about the mean
-// M-hat normal (each ray's normals oriented continuously from the seed's, for non-orientable
-// meshes) folds where neighbouring rays cross, and every later cell of its sector counts as folded.
+// N rays of length r leave the seed at theta_k = 2 pi k / N (direction_at_angle's convention:
+// counter-clockwise about the M-hat normal at the seed). Each is sampled at arc lengths 0, delta,
+// 2 delta, ... and at its end, delta being the trace step: for a fixed png1 step these are its step
+// points; adaptive and straightest paths are interpolated linearly in arc length. Sample j of ray k
+// has uv = rho_j (cos theta_k, sin theta_k). The sector between rays k and k + 1 (cyclic) is cut
+// into cells by equal sample indices on both rays, on the rays' points on M (PathPoint::xyz): a
+// triangle at the seed, then quads; a sector ends where the shorter of its rays ends (boundary,
+// degenerate step). A vertex is in a cell when it lies within tol = b + 2 o + 1e-3 d of the cell's
+// two triangles (b the bend of M-hat over the cell: the largest height of one corner's M-hat point
+// above another's tangent plane, about 4 times the chord plane's sagitta; o the largest distance
+// between a corner on M and the M-hat point at its face coordinates: the vertex lies on both
+// surfaces, the corners on M up to o off; d the cell's diameter, a floor for flat cells) and its
+// projection onto the cell's best-fit plane inverts the bilinear map to (s, t) within 5% of the
+// unit square (room for the gap above a kink between cells, no extrapolation beyond the rim). Its
+// uv blends the corners' Cartesian uv bilinearly, not their (rho, theta): exact on a plane, and
+// mid-sector on the unit sphere off by (rho - sin rho cos rho)(1 - cos(dtheta / 2)) rather than
+// sin rho cos rho (1 - cos(dtheta / 2)), smaller up to rho = 0.95 (where sin 2 rho = rho) and on
+// every surface with K <= 0. Hits in several cells (near shared edges) must agree to within delta
+// and the nearest wins; otherwise rays of different sectors have crossed over the vertex and it is
+// `ambiguous`. So is a vertex in a folded cell: one whose corners do not all turn counter-clockwise
+// about the mean M-hat normal (each ray's normals oriented continuously from the seed's, so that
+// non-orientable meshes work), which is where neighbouring rays cross; every later cell of that
+// sector counts as folded too.
 #pragma once
 
 #include <array>
@@ -46,11 +46,13 @@ struct ExpMapOptions {
 
 struct ExpMap {
   SurfacePoint seed;
-  double radius = 0.0;
+  double radius = 0.0;  // r, as asked
   std::vector<GeodesicPath> rays;                        // ray k at angle 360 k / N
   std::vector<std::optional<std::array<double, 2>>> uv;  // per mesh vertex: rho (cos theta, sin theta), or nullopt
   std::size_t inside = 0;     // vertices given uv
-  std::size_t ambiguous = 0;  // vertices found in two or more sectors (rays crossed: beyond the injectivity radius), left without uv
+  // Vertices left without uv because rays crossed over them (beyond the injectivity radius):
+  // found in cells of two or more sectors with different uv, or in a folded cell.
+  std::size_t ambiguous = 0;
 };
 
 // Traces the rays (in parallel; the result does not depend on the thread count) and maps the
