@@ -10,7 +10,6 @@ endif()
 
 option(GEOTRACE_WERROR "Treat warnings in geotrace's own code as errors" OFF)
 option(GEOTRACE_BUILD_TESTS "Build the doctest suite" ON)
-option(GEOTRACE_BUILD_BENCH "Build the benchmark programs" ON)
 set(GEOTRACE_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined or thread")
 
 find_package(TBB REQUIRED)
@@ -37,12 +36,11 @@ set(GEOTRACE_SHARED_MESHES "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data/meshes" C
 add_subdirectory(mesh)
 add_subdirectory(accel)
 add_subdirectory(engine)
+# bench/ also holds the ground-truth library the tests use.
+add_subdirectory(bench)
 if(GEOTRACE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
-endif()
-if(GEOTRACE_BUILD_BENCH)
-  add_subdirectory(bench)
 endif()
 
 # Install: headers, libraries, the program and a CMake package, so that another project can

@@ -1,3 +1,8 @@
+# Ground truth shared by the tests and the benchmarks: geodesics of smooth implicit surfaces.
+add_library(geotrace_verify STATIC verify/reference_geodesic.cpp)
+target_include_directories(geotrace_verify PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/verify)
+target_link_libraries(geotrace_verify PUBLIC geotrace_mesh PRIVATE geotrace_warnings)
+
 add_executable(bench_surface bench_surface.cpp)
 target_link_libraries(bench_surface PRIVATE geotrace_engine geotrace_warnings)
 target_compile_definitions(bench_surface PRIVATE GEOTRACE_SHARED_MESHES="${GEOTRACE_SHARED_MESHES}")

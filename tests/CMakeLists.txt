@@ -4,7 +4,6 @@ include(doctest)
 add_executable(geotrace_tests
   main.cpp
   support.cpp
-  reference_geodesic.cpp
   test_halfedge.cpp
   test_io_obj.cpp
   test_io_ply_off.cpp
@@ -18,7 +17,7 @@ add_executable(geotrace_tests
   test_expmap.cpp
   test_batch.cpp
 )
-target_link_libraries(geotrace_tests PRIVATE geotrace_engine doctest::doctest geotrace_warnings)
+target_link_libraries(geotrace_tests PRIVATE geotrace_engine geotrace_verify doctest::doctest geotrace_warnings)
 target_compile_definitions(geotrace_tests PRIVATE
   GEOTRACE_SHARED_MESHES="${GEOTRACE_SHARED_MESHES}"
   GEOTRACE_BINARY="$<TARGET_FILE:geotrace>")
