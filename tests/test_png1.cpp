@@ -248,7 +248,7 @@ TEST_CASE("analytic first derivatives match central differences; the normal deri
   const Png1Surface s(m.mesh, m.normals);
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  double worst_d = 0.0, worst_n = 0.0;
+  double worst_d = 0.0, worst_n = 0.0, worst_near = 0.0;
   for (int trial = 0; trial < 2000; ++trial) {
     const Face f{std::uint32_t(rng() % m.mesh.face_count())};
     // Random interior points, some within 1e-3 of an edge or a corner.
@@ -279,11 +279,17 @@ TEST_CASE("analytic first derivatives match central differences; the normal deri
     if (std::min({l[0], l[1], l[2]}) > 0.05) {
       const Vec3 rich = (4.0 * central(1e-3) - central(2e-3)) / 3.0;
       worst_n = std::max(worst_n, norm(dn - rich) / std::max(norm(rich), 1.0));
+    } else if (std::min({l[0], l[1], l[2]}) > 1e-5) {
+      // Near an edge or a corner, where the normal's higher derivatives grow like 1/r: a stencil
+      // a thousand times smaller than the distance to the nearest edge.
+      worst_near = std::max(worst_near, norm(dn - central(1e-3 * std::min({l[0], l[1], l[2]}))) / std::max(norm(dn), 1.0));
     }
   }
-  MESSAGE("max relative error: first derivatives " << worst_d << ", normal derivative " << worst_n);
+  MESSAGE("max relative error: first derivatives " << worst_d << ", normal derivative " << worst_n
+                                                    << " (near edges and corners " << worst_near << ")");
   CHECK(worst_d < 1e-7);
   CHECK(worst_n < 1e-7);
+  CHECK(worst_near < 1e-5);  // measured 1.6e-6
 }
 
 TEST_CASE("on the unit sphere with exact normals the normal derivative along T is T (shape operator = id)") {

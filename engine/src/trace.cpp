@@ -103,8 +103,9 @@ class Png1Tracer {
   // crossings between the start and the solution in `crossings` when given.
   // `bend` is the curve's curvature vector at x (k_n N): the first guess aims at
   // x + delta t + delta^2 / 2 bend, a second-order prediction of the geodesic.
-  Section section(SurfacePoint& at, const Vec3& x, const Vec3& t, const Vec3& b, const Vec3& bend, double delta,
-                  std::vector<SurfacePoint>* crossings) const;
+  // `start` is the sample at `at` (the step's start point, already evaluated).
+  Section section(SurfacePoint& at, const SurfaceSample& start, const Vec3& x, const Vec3& t, const Vec3& b,
+                  const Vec3& bend, double delta, std::vector<SurfacePoint>* crossings) const;
 
   // Moves `at` towards `target` (barycentrics of at.face). Stops at the first edge crossed and
   // moves into the neighbouring face there; `towards` is the 3D direction of travel, for
@@ -441,15 +442,16 @@ bool Png1Tracer::advance(SurfacePoint& at, const Bary& target, std::vector<Surfa
   return true;
 }
 
-Png1Tracer::Section Png1Tracer::section(SurfacePoint& at, const Vec3& x, const Vec3& t, const Vec3& b, const Vec3& bend,
-                                        double delta, std::vector<SurfacePoint>* crossings) const {
+Png1Tracer::Section Png1Tracer::section(SurfacePoint& at, const SurfaceSample& start, const Vec3& x, const Vec3& t,
+                                        const Vec3& b, const Vec3& bend, double delta,
+                                        std::vector<SurfacePoint>* crossings) const {
   const std::size_t first_crossing = crossings ? crossings->size() : 0;
   // Initial guess: walk the tangent displacement delta * t across the patches, a chart step at
   // a time (each hop aims at x + delta t from where the last one stopped).
   const Vec3 aim = x + delta * t + (0.5 * delta * delta) * bend;
   for (int hop = 0;; ++hop) {
     if (hop == 64) return Section::failed;
-    const SurfaceSample s = surface_.eval(at);
+    const SurfaceSample s = hop == 0 ? start : surface_.eval(at);
     const Bary d = chart_displacement(s, tangential(aim - s.position, s.normal));
     const Bary target{at.bary[0] + d[0], at.bary[1] + d[1], at.bary[2] + d[2]};
     const bool stays = std::min({target[0], target[1], target[2]}) >= -inside_tolerance;
@@ -476,6 +478,13 @@ Png1Tracer::Section Png1Tracer::section(SurfacePoint& at, const Vec3& x, const V
     const double size = std::abs(du) + std::abs(dv);
     if (size > 0.5) du *= 0.5 / size, dv *= 0.5 / size;
     const Bary target{at.bary[0] - du - dv, at.bary[1] + du, at.bary[2] + dv};
+    // Newton converges quadratically: after a correction this small the residual is far below
+    // round-off, so take it without evaluating again (when it stays in the face).
+    if (std::abs(du) + std::abs(dv) < 1e-9 && std::min({target[0], target[1], target[2]}) >= 0.0 && dot(r, t) > 0.0) {
+      at.bary = target;
+      if (crossings) drop_detours(*crossings, first_crossing, at.face);
+      return Section::ok;
+    }
     const SurfacePoint before = at;
     if (!advance(at, target, crossings)) {
       // Pushed against the boundary: twice in a row means the plane leaves the mesh there.
@@ -549,7 +558,7 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
     bool straight = false;
     if (options_.adaptive) {
       SurfacePoint trial = at;
-      if (section(trial, x, t, b, v1, delta, nullptr) == Section::ok) {
+      if (section(trial, shape.sample, x, t, b, v1, delta, nullptr) == Section::ok) {
         const Vec3 n1 = surface_.eval(trial).normal;
         const double dn = delta * std::min(norm(n1 - n), norm(n1 + n));  // normals may flip across a twist
         const double tol = model_.mean_edge_length / 64.0;
@@ -565,8 +574,8 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
       crossings.clear();
       half = at;
       full = at;
-      const Section sh = straight ? Section::ok : section(half, x, t, b, v1, 0.5 * delta, nullptr);
-      status = section(full, x, t, b, v1, delta, &crossings);
+      const Section sh = straight ? Section::ok : section(half, shape.sample, x, t, b, v1, 0.5 * delta, nullptr);
+      status = section(full, shape.sample, x, t, b, v1, delta, &crossings);
       if (status == Section::ok && sh == Section::ok) break;
       if (status == Section::boundary) break;
     }

@@ -25,6 +25,11 @@ double omega_prime(double s) noexcept {
   const double d = (1 - s) * (1 - s) + s * s;
   return 2 * s * (1 - s) / (d * d);
 }
+// d/ds of 2 s (1 - s) / d^2 with d = (1 - s)^2 + s^2, d' = 4 s - 2.
+double omega_second(double s) noexcept {
+  const double d = (1 - s) * (1 - s) + s * s;
+  return (2 - 4 * s) / (d * d) - 4 * s * (1 - s) * (4 * s - 2) / (d * d * d);
+}
 
 // PN tangent point: P_a plus a third of the edge projected into the tangent plane of N_a.
 Vec3 pn_tangent(const Vec3& pa, const Vec3& pb, const Vec3& na) { return (2.0 * pa + pb - dot(pb - pa, na) * na) / 3.0; }
@@ -231,6 +236,65 @@ void control_points(const std::array<Vec3, 3>& corner, const std::array<std::arr
   }
 }
 
+// Second partials of the control points in (l0, l1, l2): each tangent point depends on one
+// coordinate (d2 along it in `tangent`, its index in `tangent_var`); the interior point on all.
+struct ControlSecond {
+  Vec3 tangent[10];
+  int tangent_var[10];
+  Vec3 interior[3][3];
+};
+
+void control_second(const std::array<std::array<Vec3, 3>, 3>& A, const std::array<std::array<Vec3, 3>, 3>& B,
+                    const double l[3], ControlSecond& out) {
+  for (int i = 0; i < 10; ++i) out.tangent_var[i] = -1;
+  for (int m = 0; m < 3; ++m)
+    for (int n = 0; n < 3; ++n) out.interior[m][n] = Vec3{};
+  const double sigma = l[0] * l[1] + l[1] * l[2] + l[2] * l[0];
+  for (int k = 0; k < 3; ++k) {
+    const int a = k, b = (k + 1) % 3, c = (k + 2) % 3;
+    out.tangent[tangent_slot[a][c]] = omega_second(l[b]) * (B[k][0] - A[k][0]);
+    out.tangent_var[tangent_slot[a][c]] = b;
+    out.tangent[tangent_slot[b][c]] = omega_second(l[a]) * (A[k][2] - B[k][2]);
+    out.tangent_var[tangent_slot[b][c]] = a;
+    const double h = l[a] + l[b] - 2 * l[a] * l[b];
+    if (!(std::abs(sigma) > 1e-300) || !(std::abs(h) > 1e-300)) continue;
+    // W = l_a l_b / sigma and I = (p A1 + q B1) / h with p, q, h bilinear in l_a, l_b.
+    const double s2 = sigma * sigma, s3 = s2 * sigma;
+    const double W = l[a] * l[b] / sigma, p = (1 - l[b]) * l[a], q = (1 - l[a]) * l[b];
+    const double ds[3] = {l[1] + l[2], l[0] + l[2], l[0] + l[1]};  // d sigma / d l_m
+    double dW[3], dp[3] = {}, dq[3] = {}, dh[3] = {};
+    dW[a] = l[b] * l[b] * l[c] / s2;
+    dW[b] = l[a] * l[a] * l[c] / s2;
+    dW[c] = -l[a] * l[b] * (l[a] + l[b]) / s2;
+    double ddW[3][3];
+    ddW[a][a] = -2 * l[b] * l[b] * l[c] * ds[a] / s3;
+    ddW[b][b] = -2 * l[a] * l[a] * l[c] * ds[b] / s3;
+    ddW[c][c] = 2 * l[a] * l[b] * (l[a] + l[b]) * ds[c] / s3;
+    ddW[a][b] = ddW[b][a] = 2 * l[b] * l[c] / s2 - 2 * l[b] * l[b] * l[c] * ds[b] / s3;
+    ddW[a][c] = ddW[c][a] = l[b] * l[b] / s2 - 2 * l[b] * l[b] * l[c] * ds[c] / s3;
+    ddW[b][c] = ddW[c][b] = l[a] * l[a] / s2 - 2 * l[a] * l[a] * l[c] * ds[c] / s3;
+    dp[a] = 1 - l[b];
+    dp[b] = -l[a];
+    dq[a] = -l[b];
+    dq[b] = 1 - l[a];
+    dh[a] = 1 - 2 * l[b];
+    dh[b] = 1 - 2 * l[a];
+    // Mixed second partials in (a, b) only: p_ab = q_ab = -1, h_ab = -2.
+    double ddp[3][3] = {}, ddq[3][3] = {}, ddh[3][3] = {};
+    ddp[a][b] = ddp[b][a] = -1;
+    ddq[a][b] = ddq[b][a] = -1;
+    ddh[a][b] = ddh[b][a] = -2;
+    const Vec3 I = (p * A[k][1] + q * B[k][1]) / h;
+    Vec3 dI[3];
+    for (int m = 0; m < 3; ++m) dI[m] = (dp[m] * A[k][1] + dq[m] * B[k][1] - dh[m] * I) / h;
+    for (int m = 0; m < 3; ++m)
+      for (int n = 0; n < 3; ++n) {
+        const Vec3 ddI = (ddp[m][n] * A[k][1] + ddq[m][n] * B[k][1] - dh[m] * dI[n] - dh[n] * dI[m] - ddh[m][n] * I) / h;
+        out.interior[m][n] += ddW[m][n] * I + dW[m] * dI[n] + dW[n] * dI[m] + W * ddI;
+      }
+  }
+}
+
 // l^e for e in 0..3 (ipow[i][e]).
 struct Powers {
   double p[3][4];
@@ -285,7 +349,69 @@ Vec3 Png1Surface::position(Face f, const std::array<double, 3>& bary) const noex
   return S;
 }
 
-Png1Surface::ShapeSample Png1Surface::shape(Face f, const std::array<double, 3>& l) const noexcept {
+Png1Surface::ShapeSample Png1Surface::shape(Face f, const std::array<double, 3>& bary) const noexcept {
+  // Second partials S_mn = sum_I B_I,mn c_I + B_I,m c_I,n + B_I,n c_I,m + B_I c_I,mn, then the
+  // Weingarten-free derivative of the unit normal: with n = S_u x S_v, N = o n / |n|,
+  // N_u = o (n_u - N (N . n_u)) / |n|, n_u = S_uu x S_v + S_u x S_uv (likewise for v).
+  const Patch& p = patches_[f.idx()];
+  const double l[3] = {bary[0], bary[1], bary[2]};
+  // At a corner the interior point's limit depends on the direction of approach (the patch is
+  // only C1 there): no second derivatives; difference the normal along rays into the face.
+  if (!(std::abs(l[0] * l[1] + l[1] * l[2] + l[2] * l[0]) > 1e-300)) return shape_by_differences(f, bary);
+  Vec3 cp[10], dcp[10][3];
+  control_points<true>(p.corner, p.a, p.b, l, cp, dcp);
+  ControlSecond second;
+  control_second(p.a, p.b, l, second);
+  const Powers pw(l);
+  Vec3 S, dS[3], ddS[3][3];
+  for (int i = 0; i < 10; ++i) {
+    const int* e = exponents[i];
+    const double basis = multinomial[i] * pw.monomial(e);
+    S += basis * cp[i];
+    double db[3] = {0, 0, 0};
+    for (int m = 0; m < 3; ++m) {
+      if (e[m] == 0) continue;
+      int em[3] = {e[0], e[1], e[2]};
+      --em[m];
+      db[m] = multinomial[i] * e[m] * pw.monomial(em);
+    }
+    for (int m = 0; m < 3; ++m) {
+      dS[m] += db[m] * cp[i] + basis * dcp[i][m];
+      for (int n = m; n < 3; ++n) {
+        double ddb = 0.0;
+        int emn[3] = {e[0], e[1], e[2]};
+        if (--emn[m] >= 0 && --emn[n] >= 0) ddb = multinomial[i] * e[m] * (e[n] - (m == n ? 1 : 0)) * pw.monomial(emn);
+        Vec3 term = ddb * cp[i] + db[m] * dcp[i][n] + db[n] * dcp[i][m];
+        if (i == c111)
+          term += basis * second.interior[m][n];
+        else if (second.tangent_var[i] == m && m == n)
+          term += basis * second.tangent[i];
+        ddS[m][n] += term;
+      }
+    }
+  }
+  for (int m = 0; m < 3; ++m)
+    for (int n = 0; n < m; ++n) ddS[m][n] = ddS[n][m];
+  ShapeSample out;
+  SurfaceSample& s = out.sample;
+  s.position = S;
+  s.du = dS[1] - dS[0];
+  s.dv = dS[2] - dS[0];
+  const Vec3 n = cross(s.du, s.dv);
+  const double len = norm(n);
+  s.normal = p.orientation * (n / len);
+  const Vec3 suu = ddS[1][1] - 2.0 * ddS[0][1] + ddS[0][0];
+  const Vec3 svv = ddS[2][2] - 2.0 * ddS[0][2] + ddS[0][0];
+  const Vec3 suv = ddS[1][2] - ddS[0][1] - ddS[0][2] + ddS[0][0];
+  const Vec3 nu = cross(suu, s.dv) + cross(s.du, suv), nv = cross(suv, s.dv) + cross(s.du, svv);
+  const Vec3 unit = n / len;
+  out.normal_u = (p.orientation / len) * (nu - dot(unit, nu) * unit);
+  out.normal_v = (p.orientation / len) * (nv - dot(unit, nv) * unit);
+  if (!(len > 0.0) || !is_finite(out.normal_u) || !is_finite(out.normal_v)) out.normal_u = out.normal_v = Vec3{};
+  return out;
+}
+
+Png1Surface::ShapeSample Png1Surface::shape_by_differences(Face f, const std::array<double, 3>& l) const noexcept {
   ShapeSample out;
   out.sample = eval(f, l);
   // Differences of the analytic normal along two of the three edge directions of the chart,

@@ -77,11 +77,11 @@ class Png1Surface {
     // dN(t): t in the chart by least squares against (du, dv), then cu N_u + cv N_v.
     Vec3 normal_derivative(const Vec3& t) const noexcept;
   };
-  // N_u, N_v are central differences of the analytic unit normal at a chart step of 1e-5 along
-  // two of the face's edge directions (one-sided, second order, where a central stencil would
-  // leave the face): truncation error ~1e-10 times the normal's third derivative, round-off
-  // ~1e-11. Near a corner, where the blends' second derivatives grow like 1/r, the error grows
-  // accordingly (the patch is only C1 at its corners).
+  // N_u, N_v are analytic: from the second partials of the patch (its rational blends
+  // differentiated twice). At a corner, where the patch is only C1 and second derivatives depend
+  // on the direction of approach, they are central differences of the analytic unit normal at a
+  // chart step of 1e-5 along two of the face's edge directions, one-sided (second order) where a
+  // central stencil would leave the face: truncation ~1e-10 times the normal's third derivative.
   ShapeSample shape(Face f, const std::array<double, 3>& l) const noexcept;
   // The derivative of the unit normal along tangent vector t at (f, l): the shape operator
   // applied to t, dN/ds in the tangent ODE.
@@ -114,6 +114,7 @@ class Png1Surface {
     void operator()(Patch* p) const noexcept;
   };
   static Patch* allocate_patches(std::size_t n);
+  ShapeSample shape_by_differences(Face f, const std::array<double, 3>& l) const noexcept;
   std::unique_ptr<Patch[], FreePatches> patches_;
   std::size_t face_count_ = 0;
   SurfaceKind kind_ = SurfaceKind::png1;
