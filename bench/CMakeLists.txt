@@ -12,3 +12,8 @@ add_executable(bench_batch bench_batch.cpp)
 target_link_libraries(bench_batch PRIVATE geotrace_engine geotrace_warnings)
 target_compile_definitions(bench_batch PRIVATE GEOTRACE_SHARED_MESHES="${GEOTRACE_SHARED_MESHES}")
 set_target_properties(bench_batch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+add_executable(bench_paper bench_paper.cpp)
+target_link_libraries(bench_paper PRIVATE geotrace_engine geotrace_verify geotrace_warnings)
+target_compile_definitions(bench_paper PRIVATE GEOTRACE_SHARED_MESHES="${GEOTRACE_SHARED_MESHES}")
+set_target_properties(bench_paper PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -16,11 +16,13 @@ add_executable(geotrace_tests
   test_trace.cpp
   test_expmap.cpp
   test_batch.cpp
+  test_bench_smoke.cpp
 )
 target_link_libraries(geotrace_tests PRIVATE geotrace_engine geotrace_verify doctest::doctest geotrace_warnings)
 target_compile_definitions(geotrace_tests PRIVATE
   GEOTRACE_SHARED_MESHES="${GEOTRACE_SHARED_MESHES}"
-  GEOTRACE_BINARY="$<TARGET_FILE:geotrace>")
-add_dependencies(geotrace_tests geotrace)
+  GEOTRACE_BINARY="$<TARGET_FILE:geotrace>"
+  GEOTRACE_BENCH_PAPER="$<TARGET_FILE:bench_paper>")
+add_dependencies(geotrace_tests geotrace bench_paper)
 doctest_discover_tests(geotrace_tests)
 

@@ -1,0 +1,1283 @@
+// The seed paper's experiments (its Table 1, Figs. 8, 13 and 16; design/algorithm.md §6) beside
+// the straightest-geodesic baseline, plus tracing throughput and preprocessing at scale.
+//
+//   bench_paper [--quick] [--out DIR] [--shared DIR]   measure; writes table1.json, fig8.json,
+//                                                      fig13.json, fig16.json, throughput.json
+//   bench_paper --summary [--out DIR]                  summary.md from those JSON files (and
+//                                                      batch.json, surface.json when present)
+//   bench_paper --plot-data DIR [--out DIR]            gnuplot tables from the JSON files, for
+//                                                      bench/plots.gp
+//
+// --quick is a smoke run of a few seconds: tiny workloads, every surface and every output.
+// Everything goes through the public API; timings exclude preprocessing. One-thread timings use
+// trace_batch with threads = 1; everything else runs on all cores.
+#include <malloc.h>
+#include <tbb/info.h>
+#include <tbb/parallel_for.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "geotrace/geotrace.h"
+#include "geotrace/mesh/generators.h"
+#include "geotrace/mesh/stats.h"
+#include "reference_geodesic.h"
+
+using namespace geotrace;
+using json = nlohmann::json;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+const double paper_length = std::sqrt(3.0);
+constexpr double reference_step = 1e-4;
+
+// Workload sizes: the paper's (full) or a smoke run (quick).
+struct Config {
+  bool quick = false;
+  std::string out = "bench/results";
+  std::string shared = GEOTRACE_SHARED_MESHES;
+  std::size_t table1_seeds = 100, table1_directions = 60;
+  int timing_runs = 2;                 // one-thread times: the faster of two runs
+  std::size_t deviation_stride = 3;    // deviation on every third direction (20 of 60), see README
+  std::size_t step_error_stride = 30;  // the h/128 comparison on every 30th direction (2 of 60)
+  std::size_t fig8_seeds = 100, fig8_directions = 6;
+  std::vector<std::string> fig8_meshes = {
+      "spot_low_resolution.obj", "hand_lowres.obj", "bunny.obj", "fandisk.obj", "elephant.obj", "armadillo.obj"};
+  int fig13_levels = 4;
+  std::size_t fig13_seeds = 10, fig13_directions = 60, fig13_deviation_stride = 10;
+  std::size_t fig16_geodesics = 4;
+  double fig16_length = 3.0;
+  std::vector<int> scale_grids = {22, 45, 89, 179, 358, 708};  // tori n x n: 968 .. 1,002,528 faces
+
+  void make_quick() {
+    quick = true;
+    table1_seeds = 3, table1_directions = 4, deviation_stride = 1, step_error_stride = 2, timing_runs = 1;
+    fig8_seeds = 2, fig8_directions = 2;
+    fig8_meshes = {"spot_low_resolution.obj", "hand_lowres.obj"};
+    fig13_levels = 2;
+    fig13_seeds = 2, fig13_directions = 4, fig13_deviation_stride = 2;
+    fig16_geodesics = 1;
+    fig16_length = 1.0;
+    scale_grids = {22, 45};
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// The machine and the date, recorded with every measurement.
+
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown";
+}
+
+json machine_json() {
+  const std::time_t now = std::time(nullptr);
+  char date[32];
+  std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
+  return {{"cpu", cpu_model()}, {"cores", tbb::info::default_concurrency()}, {"date", date}};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Surfaces with exact normals and their implicit forms (the ground truth).
+
+struct Surface {
+  std::string name;
+  Model model;
+  test::ImplicitSurface implicit;
+};
+
+Model exact_model(TriangleSoup soup) {
+  LoadOptions options;
+  options.normals = NormalSource::file;
+  return make_model(std::move(soup), options);
+}
+
+// The hyperboloid (2 cos v sqrt(1+u^2), 2 sin v sqrt(1+u^2), 4u) on the paper's 30 x 15 grid
+// (465 V / 900 F) has h = 0.745409 unscaled; the paper's h = 0.132355 implies this scale (1/4,
+// the [-1,1]^3 box, would give h = 0.186353).
+const double hyperboloid_scale = 0.132355 / 0.745409;
+
+// The paper's parabolic cylinder (2v^2, 4v, 6u), u, v in [-1,1], scaled by 1/6 into [-1,1]^3:
+// (v^2/3, 2v/3, u), i.e. x = (3/4) y^2, on an n x n grid with exact normals.
+TriangleSoup make_parabolic_cylinder(int n) {
+  TriangleSoup s;
+  s.source = "parabolic cylinder(" + std::to_string(n) + "x" + std::to_string(n) + ")";
+  std::vector<Vec3> normals;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j) {
+      const double u = -1.0 + 2.0 * i / n, v = -1.0 + 2.0 * j / n;
+      s.positions.push_back({v * v / 3.0, 2.0 * v / 3.0, u});
+      normals.push_back(normalize(Vec3{-1.0, v, 0.0}));
+    }
+  auto at = [n](int i, int j) { return std::uint32_t(i * (n + 1) + j); };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const std::uint32_t quad[4] = {at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)};
+      const Vec3 quad_normals[4] = {normals[quad[0]], normals[quad[1]], normals[quad[2]], normals[quad[3]]};
+      s.add_polygon(quad, quad_normals, 0);
+    }
+  return s;
+}
+
+test::ImplicitSurface parabolic_cylinder(double k) {  // x = k y^2
+  return {[=](const Vec3& x) { return x.x - k * x.y * x.y; },
+          [=](const Vec3& x) {
+            return Vec3{1.0, -2.0 * k * x.y, 0.0};
+          },
+          [=](const Vec3&, const Vec3& v) { return -2.0 * k * v.y * v.y; }};
+}
+
+// A surface at refinement level 0, 1, ... (level 0 is the Table 1 mesh where there is one).
+struct SurfaceFamily {
+  std::string name;
+  std::function<TriangleSoup(int)> soup;
+  test::ImplicitSurface implicit;
+};
+
+std::vector<SurfaceFamily> surface_families() {
+  const double hs = hyperboloid_scale;
+  return {
+      {"sphere", [](int l) { return make_icosphere(3 + l); }, test::unit_sphere()},
+      {"ellipsoid", [](int l) { return make_ellipsoid(20 << l, 20 << l, 2, 2, 3); }, test::ellipsoid(2, 2, 3)},
+      {"parabolic_cylinder", [](int l) { return make_parabolic_cylinder(8 << l); }, parabolic_cylinder(0.75)},
+      {"hyperboloid", [hs](int l) { return make_hyperboloid(30 << l, 15 << l, 2 * hs, 4 * hs); },
+       test::hyperboloid(2 * hs, 4 * hs)},
+      {"torus", [](int l) { return make_torus(25 << l, 12 << l, 0.75, 0.25); }, test::torus(0.75, 0.25)},
+  };
+}
+
+// ---------------------------------------------------------------------------------------------
+// Workloads.
+
+// `count` distinct random interior vertices (fixed seed; on a closed mesh the same as
+// bench_batch's choice). Boundary vertices are left out: half their directions leave the mesh.
+std::vector<std::uint32_t> random_vertices(const Model& m, std::size_t count) {
+  std::vector<std::uint32_t> vertices;
+  for (std::uint32_t v = 0; v < m.mesh.vertex_count(); ++v)
+    if (m.mesh.is_referenced(Vertex{v}) && !m.mesh.is_boundary(Vertex{v})) vertices.push_back(v);
+  std::mt19937_64 rng(1);
+  count = std::min(count, vertices.size());
+  for (std::size_t s = 0; s < count; ++s) std::swap(vertices[s], vertices[s + rng() % (vertices.size() - s)]);
+  vertices.resize(count);
+  return vertices;
+}
+
+// Every vertex with `directions` evenly spaced angles 0, 360/directions, ... (degrees); the job's
+// seed label is the vertex id.
+std::vector<BatchJob> make_jobs(const Model& m, const std::vector<std::uint32_t>& vertices, std::size_t directions) {
+  std::vector<BatchJob> jobs;
+  for (const std::uint32_t v : vertices) {
+    const SurfacePoint p = resolve_seed(m.mesh, parse_seed("v:" + std::to_string(v)));
+    for (std::size_t k = 0; k < directions; ++k)
+      jobs.push_back({p, direction_at_angle(m, p, 360.0 * double(k) / double(directions)), v, k});
+  }
+  return jobs;
+}
+
+std::vector<BatchJob> every_nth_direction(const std::vector<BatchJob>& jobs, std::size_t stride) {
+  std::vector<BatchJob> out;
+  for (const BatchJob& j : jobs)
+    if (j.direction_index % stride == 0) out.push_back(j);
+  return out;
+}
+
+BatchOptions batch_options(Method method, double length, double step, bool adaptive, int threads) {
+  BatchOptions o;
+  o.method = method;
+  o.threads = threads;
+  o.trace.length = length;
+  o.trace.step = step;
+  o.trace.adaptive = adaptive;
+  return o;
+}
+
+void run_batch(const Model& m, const std::vector<BatchJob>& jobs, const BatchOptions& options,
+               const std::function<void(std::size_t, GeodesicPath&&)>& sink) {
+  trace_batch(
+      m, jobs.size(), [&](std::size_t i) { return jobs[i]; }, options,
+      [&](std::size_t i, const BatchJob&, GeodesicPath&& p) { sink(i, std::move(p)); });
+}
+
+struct Totals {
+  std::size_t paths = 0, steps = 0, not_length = 0;
+  double delta_L = 0.0;  // sum of |len(gamma) - len(gamma-hat)|
+  double seconds = 0.0;
+};
+
+// Traces the jobs with the cheapest possible sink, timed.
+Totals timed_batch(const Model& m, const std::vector<BatchJob>& jobs, const BatchOptions& options) {
+  Totals t;
+  const auto t0 = Clock::now();
+  run_batch(m, jobs, options, [&](std::size_t, GeodesicPath&& p) {
+    ++t.paths;
+    t.steps += p.steps;
+    t.not_length += p.termination != Termination::length;
+    t.delta_L += std::abs(p.length_mesh - p.length_surface);
+  });
+  t.seconds = seconds_since(t0);
+  return t;
+}
+
+// The same, run `runs` times; the fastest run's time (the machine may be shared), all recorded.
+Totals best_timed_batch(const Model& m, const std::vector<BatchJob>& jobs, const BatchOptions& options, int runs,
+                        std::vector<double>& times) {
+  Totals best;
+  for (int r = 0; r < runs; ++r) {
+    const Totals t = timed_batch(m, jobs, options);
+    times.push_back(t.seconds);
+    if (r == 0 || t.seconds < best.seconds) best = t;
+  }
+  return best;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Metrics (design/algorithm.md §6.2).
+
+double point_segment_distance(const Vec3& x, const Vec3& a, const Vec3& b) {
+  const Vec3 d = b - a;
+  const double t = std::clamp(dot(x - a, d) / std::max(dot(d, d), 1e-300), 0.0, 1.0);
+  return norm(x - (a + t * d));
+}
+
+// The points a method computed, without inserted crossings: on M-hat for png1 (and their feet
+// on M), on M for straightest (where both are the same).
+struct Curve {
+  std::vector<Vec3> traced, flat;
+};
+
+Curve step_points(const GeodesicPath& p, Method method) {
+  Curve c;
+  for (const PathPoint& q : p.points) {
+    if (q.crossing) continue;
+    c.traced.push_back(method == Method::png1 ? q.surface_xyz : q.xyz);
+    c.flat.push_back(q.xyz);
+  }
+  return c;
+}
+
+struct DeviationSum {
+  double sum = 0.0, max = 0.0, end_sum = 0.0, flat_sum = 0.0;
+  std::size_t points = 0, paths = 0;
+  void add(const DeviationSum& o) {
+    sum += o.sum, max = std::max(max, o.max), end_sum += o.end_sum, flat_sum += o.flat_sum;
+    points += o.points, paths += o.paths;
+  }
+  double mean() const { return sum / double(std::max<std::size_t>(points, 1)); }
+  double flat_mean() const { return flat_sum / double(std::max<std::size_t>(points, 1)); }
+  double end_mean() const { return end_sum / double(std::max<std::size_t>(paths, 1)); }
+};
+
+// Distance of every computed point from a reference polyline of uniform spacing (the true
+// geodesic, or a finely stepped path), each compared near its arc length along the traced curve
+// (as tests/test_trace.cpp does).
+DeviationSum deviation(const std::vector<Vec3>& ref, double spacing, const Curve& c) {
+  DeviationSum d;
+  double arc = 0.0, e = 0.0;
+  for (std::size_t k = 0; k < c.traced.size(); ++k) {
+    if (k > 0) arc += norm(c.traced[k] - c.traced[k - 1]);
+    e = test::distance_to_reference(ref, spacing, c.traced[k], arc);
+    d.sum += e;
+    d.max = std::max(d.max, e);
+    d.flat_sum += test::distance_to_reference(ref, spacing, c.flat[k], arc);
+    ++d.points;
+  }
+  d.end_sum = e;
+  d.paths = 1;
+  return d;
+}
+
+// The gap between gamma (the polyline on M) and gamma-hat (the M-hat curve, its step points
+// joined by chords): sum over the segments of gamma of |segment| x the mean distance of its two
+// ends from gamma-hat (each end compared with the chords next to its place along the path).
+double gap_area(const GeodesicPath& p) {
+  std::vector<Vec3> hat;
+  std::vector<std::size_t> place(p.points.size());
+  for (std::size_t k = 0; k < p.points.size(); ++k) {
+    if (!p.points[k].crossing) hat.push_back(p.points[k].surface_xyz);
+    place[k] = hat.empty() ? 0 : hat.size() - 1;
+  }
+  auto distance = [&](std::size_t k) {
+    const Vec3& x = p.points[k].xyz;
+    if (hat.size() < 2) return norm(x - hat.front());
+    const std::size_t lo = place[k] < 2 ? 0 : place[k] - 2, hi = std::min(place[k] + 2, hat.size() - 2);
+    double best = 1e300;
+    for (std::size_t s = lo; s <= hi; ++s) best = std::min(best, point_segment_distance(x, hat[s], hat[s + 1]));
+    return best;
+  };
+  double area = 0.0, previous = distance(0);
+  for (std::size_t k = 1; k < p.points.size(); ++k) {
+    const double d = distance(k);
+    area += norm(p.points[k].xyz - p.points[k - 1].xyz) * 0.5 * (previous + d);
+    previous = d;
+  }
+  return area;
+}
+
+// Largest and mean distance of M-hat from the smooth surface, sampled at 28 points per patch
+// (first-order distance |F| / |grad F|, exact to O(distance^2)).
+std::pair<double, double> surface_distance(const Model& m, const test::ImplicitSurface& s) {
+  std::vector<double> face_max(m.mesh.face_count()), face_sum(m.mesh.face_count());
+  tbb::parallel_for(std::size_t(0), m.mesh.face_count(), [&](std::size_t f) {
+    constexpr int n = 6;
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; i + j <= n; ++j) {
+        const std::array<double, 3> l{double(i) / n, double(j) / n, double(n - i - j) / n};
+        const Vec3 x = m.surface.position(Face{std::uint32_t(f)}, l);
+        const double d = std::abs(s.F(x)) / norm(s.grad(x));
+        face_max[f] = std::max(face_max[f], d);
+        face_sum[f] += d;
+      }
+  });
+  double sum = 0.0;
+  for (const double v : face_sum) sum += v;
+  return {*std::max_element(face_max.begin(), face_max.end()), sum / (28.0 * double(face_sum.size()))};
+}
+
+// Least-squares slope of log y against log x (the order of convergence, or a growth exponent).
+double fitted_slope(const std::vector<double>& x, const std::vector<double>& y) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (!(x[i] > 0 && y[i] > 0)) continue;
+    const double lx = std::log(x[i]), ly = std::log(y[i]);
+    sx += lx, sy += ly, sxx += lx * lx, sxy += lx * ly, ++n;
+  }
+  if (n < 2) return 0.0;
+  return (double(n) * sxy - sx * sy) / (double(n) * sxx - sx * sx);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Table 1.
+
+struct StepSpec {
+  std::string name;
+  double in_h;
+  bool adaptive;
+};
+const std::vector<StepSpec> paper_steps = {
+    {"h/2", 0.5, false}, {"h/4", 0.25, false}, {"h/8", 0.125, false}, {"h/16", 0.0625, false}, {"adaptive", 0.5, true}};
+
+// The paper's Table 1: its meshes and its (delta_L, time) at h/2, h/4, h/8, h/16 and adaptive.
+struct PaperRow {
+  const char* surface;
+  std::size_t vertices, faces;
+  double h;
+  std::array<double, 5> delta_L, time_s;
+};
+
+// clang-format off
+const std::array<PaperRow, 4> paper_table1 = {{
+    {"sphere", 642, 1280, 0.150730, {0.023123, 0.011562, 0.009730, 0.001264, 0.002584},
+                                    {0.190147, 0.327172, 0.636252, 1.299852, 0.277009}},
+    {"ellipsoid", 382, 760, 0.467991, {0.040078, 0.019068, 0.018068, 0.004623, 0.004917},
+                                      {0.161148, 0.260773, 0.485002, 1.005054, 0.244246}},
+    {"hyperboloid", 465, 900, 0.132355, {0.031381, 0.015646, 0.007801, 0.003913, 0.005089},
+                                        {0.229931, 0.258773, 0.460958, 0.958326, 0.248684}},
+    {"torus", 300, 600, 0.182588, {0.057618, 0.030948, 0.012446, 0.005751, 0.006547},
+                                  {0.139749, 0.206672, 0.425581, 0.888576, 0.213495}},
+}};
+// clang-format on
+
+const PaperRow& paper_row(const std::string& surface) {
+  return *std::find_if(paper_table1.begin(), paper_table1.end(),
+                       [&](const PaperRow& r) { return r.surface == surface; });
+}
+
+struct Table1Deviations {
+  std::array<DeviationSum, 6> truth;      // from the true geodesic: png1 h/2 .. adaptive, straightest
+  std::array<DeviationSum, 5> fine_step;  // png1 from its own path at step h/128 on M-hat
+  // Sums of |len(gamma) - len(gamma-hat)| over the same paths, with the normal projection (the
+  // default) and the parametric one.
+  std::array<double, 5> delta_L_normal{}, delta_L_parametric{};
+};
+
+constexpr double fine_step_in_h = 1.0 / 128;
+
+// Deviations of the five png1 variants and the straightest baseline over `jobs`, each reference
+// geodesic computed once and shared by all six, in chunks so that memory stays small; and, on
+// the jobs whose direction index is a multiple of `fine_stride`, the png1 variants' distance
+// from the png1 path at step h/128 (the tracer's own error in the step, without M-hat's error).
+Table1Deviations table1_deviations(const Surface& s, const std::vector<BatchJob>& jobs, std::size_t fine_stride) {
+  const Model& m = s.model;
+  const double h = m.mean_edge_length;
+  Table1Deviations totals;
+  constexpr std::size_t chunk = 600;
+  for (std::size_t base = 0; base < jobs.size(); base += chunk) {
+    const std::vector<BatchJob> part(jobs.begin() + std::ptrdiff_t(base),
+                                     jobs.begin() + std::ptrdiff_t(std::min(jobs.size(), base + chunk)));
+    std::array<std::vector<Curve>, 6> curves;
+    for (std::size_t v = 0; v < 6; ++v) {
+      const Method method = v < 5 ? Method::png1 : Method::straightest;
+      const BatchOptions options =
+          v < 5 ? batch_options(method, paper_length, paper_steps[v].in_h * h, paper_steps[v].adaptive, 0)
+                : batch_options(method, paper_length, h, false, 0);
+      curves[v].resize(part.size());
+      run_batch(m, part, options, [&](std::size_t i, GeodesicPath&& p) {
+        if (v < 5) totals.delta_L_normal[v] += std::abs(p.length_mesh - p.length_surface);
+        curves[v][i] = step_points(p, method);
+      });
+      if (v == 5) continue;
+      BatchOptions parametric = options;
+      parametric.trace.projection = Projection::parametric;
+      run_batch(m, part, parametric, [&](std::size_t, GeodesicPath&& p) {
+        totals.delta_L_parametric[v] += std::abs(p.length_mesh - p.length_surface);
+      });
+    }
+    std::vector<BatchJob> fine_jobs;
+    std::vector<std::size_t> fine_slot(part.size(), part.size());
+    for (std::size_t i = 0; i < part.size(); ++i)
+      if (part[i].direction_index % fine_stride == 0) {
+        fine_slot[i] = fine_jobs.size();
+        fine_jobs.push_back(part[i]);
+      }
+    std::vector<Curve> fine(fine_jobs.size());
+    run_batch(m, fine_jobs, batch_options(Method::png1, paper_length, fine_step_in_h * h, false, 0),
+              [&](std::size_t i, GeodesicPath&& p) { fine[i] = step_points(p, Method::png1); });
+    std::vector<Table1Deviations> per_job(part.size());
+    tbb::parallel_for(std::size_t(0), part.size(), [&](std::size_t i) {
+      const Vec3 x0 = m.mesh.position(Vertex{std::uint32_t(part[i].seed)});
+      const std::vector<Vec3> ref =
+          test::reference_geodesic(s.implicit, x0, part[i].direction, 1.1 * paper_length, reference_step);
+      for (std::size_t v = 0; v < 6; ++v) per_job[i].truth[v] = deviation(ref, reference_step, curves[v][i]);
+      if (fine_slot[i] < part.size())
+        for (std::size_t v = 0; v < 5; ++v)
+          per_job[i].fine_step[v] = deviation(fine[fine_slot[i]].traced, fine_step_in_h * h, curves[v][i]);
+    });
+    for (const Table1Deviations& d : per_job) {
+      for (std::size_t v = 0; v < 6; ++v) totals.truth[v].add(d.truth[v]);
+      for (std::size_t v = 0; v < 5; ++v) totals.fine_step[v].add(d.fine_step[v]);
+    }
+  }
+  return totals;
+}
+
+json table1(const Config& cfg) {
+  json rows = json::array();
+  for (const SurfaceFamily& family : surface_families()) {
+    if (family.name == "parabolic_cylinder") continue;
+    const Surface s{family.name, exact_model(family.soup(0)), family.implicit};
+    const Model& m = s.model;
+    const double h = m.mean_edge_length;
+    const PaperRow& paper = paper_row(s.name);
+    const std::vector<BatchJob> jobs = make_jobs(m, random_vertices(m, cfg.table1_seeds), cfg.table1_directions);
+    const std::vector<BatchJob> deviation_jobs = every_nth_direction(jobs, cfg.deviation_stride);
+    const auto t0 = Clock::now();
+    const Table1Deviations deviations = table1_deviations(s, deviation_jobs, cfg.step_error_stride);
+    const std::array<DeviationSum, 6>& dev = deviations.truth;
+    const double deviation_seconds = seconds_since(t0);
+    const json common = {{"surface", s.name},
+                         {"vertices", m.mesh.vertex_count()},
+                         {"faces", m.mesh.face_count()},
+                         {"h", h},
+                         {"length", paper_length},
+                         {"paths", jobs.size()},
+                         {"deviation_paths", deviation_jobs.size()},
+                         {"deviation_directions_per_seed", cfg.table1_directions / cfg.deviation_stride},
+                         {"paper_vertices", paper.vertices},
+                         {"paper_faces", paper.faces},
+                         {"paper_h", paper.h}};
+    for (std::size_t v = 0; v < paper_steps.size(); ++v) {
+      const StepSpec& step = paper_steps[v];
+      std::vector<double> runs;
+      const Totals t = best_timed_batch(
+          m, jobs, batch_options(Method::png1, paper_length, step.in_h * h, step.adaptive, 1), cfg.timing_runs, runs);
+      json row = common;
+      row.update({{"method", "png1"},
+                  {"step", step.name},
+                  {"step_length", step.in_h * h},
+                  {"adaptive", step.adaptive},
+                  {"steps", t.steps},
+                  {"paths_not_length", t.not_length},
+                  {"delta_L", t.delta_L / double(t.paths)},
+                  {"time_s", t.seconds},
+                  {"time_s_runs", runs},
+                  {"steps_per_second", double(t.steps) / t.seconds},
+                  {"paths_per_second", double(t.paths) / t.seconds},
+                  {"deviation", dev[v].mean()},
+                  {"deviation_max", dev[v].max},
+                  {"deviation_end", dev[v].end_mean()},
+                  {"deviation_flat", dev[v].flat_mean()},
+                  {"delta_L_deviation_paths", deviations.delta_L_normal[v] / double(deviation_jobs.size())},
+                  {"delta_L_parametric", deviations.delta_L_parametric[v] / double(deviation_jobs.size())},
+                  {"step_error", deviations.fine_step[v].mean()},
+                  {"step_error_paths", deviations.fine_step[v].paths},
+                  {"paper_delta_L", paper.delta_L[v]},
+                  {"paper_time_s", paper.time_s[v]}});
+      if (step.adaptive) row["base_step"] = "h/2";
+      std::cout << "table1 " << s.name << " " << step.name << ": delta_L " << row["delta_L"].get<double>() << " (paper "
+                << paper.delta_L[v] << "), " << t.seconds << " s (paper " << paper.time_s[v] << "), deviation "
+                << dev[v].mean() << std::endl;
+      rows.push_back(row);
+    }
+    std::vector<double> runs;
+    const Totals t =
+        best_timed_batch(m, jobs, batch_options(Method::straightest, paper_length, h, false, 1), cfg.timing_runs, runs);
+    json row = common;
+    row.update({{"method", "straightest"},
+                {"step", "none"},
+                {"faces_crossed", t.steps},
+                {"paths_not_length", t.not_length},
+                {"time_s", t.seconds},
+                {"time_s_runs", runs},
+                {"faces_crossed_per_second", double(t.steps) / t.seconds},
+                {"paths_per_second", double(t.paths) / t.seconds},
+                {"deviation", dev[5].mean()},
+                {"deviation_max", dev[5].max},
+                {"deviation_end", dev[5].end_mean()},
+                {"deviation_pass_seconds", deviation_seconds}});
+    std::cout << "table1 " << s.name << " straightest: " << t.seconds << " s, deviation " << dev[5].mean() << std::endl;
+    rows.push_back(row);
+  }
+  return {{"benchmark", "seed paper Table 1: fixed and adaptive steps on four surfaces with exact normals"},
+          {"workload",
+           {{"seeds", cfg.table1_seeds},
+            {"directions", cfg.table1_directions},
+            {"length", paper_length},
+            {"deviation_directions_per_seed", cfg.table1_directions / cfg.deviation_stride},
+            {"reference_step", reference_step},
+            {"step_error_directions_per_seed", cfg.table1_directions / cfg.step_error_stride},
+            {"step_error_reference", "png1 at step h/128"},
+            {"timing_runs", cfg.timing_runs},
+            {"quick", cfg.quick}}},
+          {"machine", machine_json()},
+          {"rows", rows}};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Fig. 8: time against step length on real meshes.
+
+json fig8(const Config& cfg) {
+  json rows = json::array(), exponents = json::object();
+  LoadOptions normalized;
+  normalized.normalize = true;
+  for (const std::string& file : cfg.fig8_meshes) {
+    const Model m = load_model(cfg.shared + "/" + file, normalized);
+    const std::vector<BatchJob> jobs = make_jobs(m, random_vertices(m, cfg.fig8_seeds), cfg.fig8_directions);
+    std::vector<double> steps, times;
+    for (std::size_t v = 0; v < 4; ++v) {
+      const StepSpec& step = paper_steps[v];
+      std::vector<double> runs;
+      const Totals t =
+          best_timed_batch(m, jobs, batch_options(Method::png1, paper_length, step.in_h * m.mean_edge_length, false, 1),
+                           cfg.timing_runs, runs);
+      rows.push_back({{"mesh", file},
+                      {"vertices", m.mesh.vertex_count()},
+                      {"faces", m.mesh.face_count()},
+                      {"h", m.mean_edge_length},
+                      {"step", step.name},
+                      {"step_length", step.in_h * m.mean_edge_length},
+                      {"paths", t.paths},
+                      {"paths_not_length", t.not_length},
+                      {"steps", t.steps},
+                      {"time_s", t.seconds},
+                      {"time_s_runs", runs},
+                      {"time_s_per_6000_paths", t.seconds * 6000.0 / double(t.paths)},
+                      {"steps_per_second", double(t.steps) / t.seconds}});
+      std::cout << "fig8 " << file << " " << step.name << ": " << t.seconds << " s for " << t.paths << " paths"
+                << std::endl;
+      steps.push_back(step.in_h * m.mean_edge_length);
+      times.push_back(t.seconds);
+    }
+    exponents[file] = fitted_slope(steps, times);
+  }
+  return {{"benchmark", "seed paper Fig. 8: one-thread time against step length on real meshes in [-1,1]^3"},
+          {"workload",
+           {{"seeds", cfg.fig8_seeds},
+            {"directions", cfg.fig8_directions},
+            {"length", paper_length},
+            {"timing_runs", cfg.timing_runs},
+            {"quick", cfg.quick}}},
+          {"machine", machine_json()},
+          {"rows", rows},
+          {"time_exponent_in_step", exponents}};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Fig. 13: convergence under refinement.
+
+json fig13(const Config& cfg) {
+  json rows = json::array(), orders = json::object();
+  for (const SurfaceFamily& family : surface_families()) {
+    std::vector<double> hs, gaps, delta_ls, surface_max, deviations, straightest;
+    for (int level = 0; level < cfg.fig13_levels; ++level) {
+      const Model m = exact_model(family.soup(level));
+      const double h = m.mean_edge_length;
+      const std::vector<BatchJob> jobs = make_jobs(m, random_vertices(m, cfg.fig13_seeds), cfg.fig13_directions);
+      std::vector<std::size_t> deviation_slot(jobs.size(), jobs.size());
+      std::vector<BatchJob> deviation_jobs;
+      for (std::size_t i = 0; i < jobs.size(); ++i)
+        if (jobs[i].direction_index % cfg.fig13_deviation_stride == 0) {
+          deviation_slot[i] = deviation_jobs.size();
+          deviation_jobs.push_back(jobs[i]);
+        }
+      std::vector<Curve> png1_curves(deviation_jobs.size()), straightest_curves(deviation_jobs.size());
+      double gap = 0.0, delta_l = 0.0;
+      std::size_t not_length = 0;
+      run_batch(m, jobs, batch_options(Method::png1, paper_length, h / 16, false, 0),
+                [&](std::size_t i, GeodesicPath&& p) {
+                  gap += gap_area(p);
+                  delta_l += std::abs(p.length_mesh - p.length_surface);
+                  not_length += p.termination != Termination::length;
+                  if (deviation_slot[i] < jobs.size()) png1_curves[deviation_slot[i]] = step_points(p, Method::png1);
+                });
+      run_batch(m, deviation_jobs, batch_options(Method::straightest, paper_length, h, false, 0),
+                [&](std::size_t i, GeodesicPath&& p) { straightest_curves[i] = step_points(p, Method::straightest); });
+      std::vector<DeviationSum> png1_dev(deviation_jobs.size()), straightest_dev(deviation_jobs.size());
+      tbb::parallel_for(std::size_t(0), deviation_jobs.size(), [&](std::size_t i) {
+        const Vec3 x0 = m.mesh.position(Vertex{std::uint32_t(deviation_jobs[i].seed)});
+        const std::vector<Vec3> ref = test::reference_geodesic(family.implicit, x0, deviation_jobs[i].direction,
+                                                               1.1 * paper_length, reference_step);
+        png1_dev[i] = deviation(ref, reference_step, png1_curves[i]);
+        straightest_dev[i] = deviation(ref, reference_step, straightest_curves[i]);
+      });
+      DeviationSum png1_total, straightest_total;
+      for (std::size_t i = 0; i < deviation_jobs.size(); ++i) {
+        png1_total.add(png1_dev[i]);
+        straightest_total.add(straightest_dev[i]);
+      }
+      const auto [distance_max, distance_mean] = surface_distance(m, family.implicit);
+      const double paths = double(jobs.size());
+      rows.push_back({{"surface", family.name},
+                      {"level", level},
+                      {"vertices", m.mesh.vertex_count()},
+                      {"faces", m.mesh.face_count()},
+                      {"h", h},
+                      {"step", "h/16"},
+                      {"paths", jobs.size()},
+                      {"paths_not_length", not_length},
+                      {"gap_area", gap / paths},
+                      {"delta_L", delta_l / paths},
+                      {"surface_distance_max", distance_max},
+                      {"surface_distance_mean", distance_mean},
+                      {"deviation_paths", deviation_jobs.size()},
+                      {"deviation", png1_total.mean()},
+                      {"deviation_flat", png1_total.flat_mean()},
+                      {"deviation_straightest", straightest_total.mean()}});
+      std::cout << "fig13 " << family.name << " level " << level << " (" << m.mesh.face_count() << " F, h " << h
+                << "): gap " << gap / paths << ", delta_L " << delta_l / paths << ", deviation " << png1_total.mean()
+                << std::endl;
+      hs.push_back(h);
+      gaps.push_back(gap / paths);
+      delta_ls.push_back(delta_l / paths);
+      surface_max.push_back(distance_max);
+      deviations.push_back(png1_total.mean());
+      straightest.push_back(straightest_total.mean());
+    }
+    orders[family.name] = {{"gap_area", fitted_slope(hs, gaps)},
+                           {"delta_L", fitted_slope(hs, delta_ls)},
+                           {"surface_distance_max", fitted_slope(hs, surface_max)},
+                           {"deviation", fitted_slope(hs, deviations)},
+                           {"deviation_straightest", fitted_slope(hs, straightest)}};
+  }
+  return {{"benchmark", "seed paper Fig. 13: convergence of gamma (on M) to gamma-hat (on M-hat) under refinement"},
+          {"workload",
+           {{"seeds", cfg.fig13_seeds},
+            {"directions", cfg.fig13_directions},
+            {"deviation_directions_per_seed", cfg.fig13_directions / cfg.fig13_deviation_stride},
+            {"length", paper_length},
+            {"step", "h/16"},
+            {"quick", cfg.quick}}},
+          {"machine", machine_json()},
+          {"rows", rows},
+          {"orders", orders}};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Fig. 16: PNG1 at h/2 .. h/16 against straightest and the true geodesic on the 600-face torus.
+
+// Cumulative gap area between a curve and the reference against arc length along the curve,
+// sampled at about 100 arc lengths.
+json gap_profile(const std::vector<Vec3>& curve, const std::vector<Vec3>& ref, double length) {
+  json samples = json::array();
+  double arc = 0.0, area = 0.0, previous = test::distance_to_reference(ref, reference_step, curve.front(), 0.0);
+  double next_sample = 0.0, end_distance = previous;
+  samples.push_back({0.0, 0.0});
+  for (std::size_t k = 1; k < curve.size(); ++k) {
+    const double seg = norm(curve[k] - curve[k - 1]);
+    arc += seg;
+    const double d = test::distance_to_reference(ref, reference_step, curve[k], arc);
+    area += seg * 0.5 * (previous + d);
+    previous = end_distance = d;
+    if (arc >= next_sample || k + 1 == curve.size()) {
+      samples.push_back({arc, area});
+      next_sample = arc + length / 100.0;
+    }
+  }
+  return {{"length", arc},
+          {"gap_area", area},
+          {"mean_distance", area / std::max(arc, 1e-300)},
+          {"end_distance", end_distance},
+          {"profile", samples}};
+}
+
+json fig16(const Config& cfg) {
+  const Model m = exact_model(make_torus(25, 12, 0.75, 0.25));
+  const test::ImplicitSurface torus = test::torus(0.75, 0.25);
+  const double h = m.mean_edge_length;
+  // Start vertices (grid (i, j) is vertex 12 i + j; j = 0 the outer equator, 3 the top, 6 the
+  // inner equator, 9 the bottom) and angles from the vertex's first edge.
+  const std::array<std::pair<std::uint32_t, double>, 4> starts = {
+      {{0, 30.0}, {12 * 6 + 3, 45.0}, {12 * 12 + 6, 60.0}, {12 * 18 + 9, 80.0}}};
+  json geodesics = json::array();
+  for (std::size_t g = 0; g < cfg.fig16_geodesics; ++g) {
+    const SurfacePoint p = resolve_seed(m.mesh, parse_seed("v:" + std::to_string(starts[g].first)));
+    const BatchJob job{p, direction_at_angle(m, p, starts[g].second), starts[g].first, 0};
+    const std::vector<Vec3> ref = test::reference_geodesic(torus, m.mesh.position(Vertex{starts[g].first}),
+                                                           job.direction, 1.1 * cfg.fig16_length, reference_step);
+    json curves = json::array();
+    for (std::size_t v = 0; v < 4; ++v) {
+      run_batch(m, {job}, batch_options(Method::png1, cfg.fig16_length, paper_steps[v].in_h * h, false, 0),
+                [&](std::size_t, GeodesicPath&& path) {
+                  std::vector<Vec3> on_m;
+                  for (const PathPoint& q : path.points) on_m.push_back(q.xyz);
+                  json c = gap_profile(on_m, ref, cfg.fig16_length);
+                  c.update({{"method", "png1"}, {"step", paper_steps[v].name}, {"on", "M"}});
+                  curves.push_back(c);
+                  json hat = gap_profile(step_points(path, Method::png1).traced, ref, cfg.fig16_length);
+                  hat.update({{"method", "png1"}, {"step", paper_steps[v].name}, {"on", "M-hat"}});
+                  curves.push_back(hat);
+                });
+    }
+    run_batch(m, {job}, batch_options(Method::straightest, cfg.fig16_length, h, false, 0),
+              [&](std::size_t, GeodesicPath&& path) {
+                json c = gap_profile(step_points(path, Method::straightest).traced, ref, cfg.fig16_length);
+                c.update({{"method", "straightest"}, {"step", "none"}, {"on", "M"}});
+                curves.push_back(c);
+              });
+    std::cout << "fig16 geodesic " << g << ": gap png1 h/16 on M " << curves[6]["gap_area"].get<double>()
+              << ", straightest " << curves[8]["gap_area"].get<double>() << std::endl;
+    geodesics.push_back({{"vertex", starts[g].first}, {"angle_degrees", starts[g].second}, {"curves", curves}});
+  }
+  return {
+      {"benchmark", "seed paper Fig. 16: gap area to the true geodesic on the 600-face torus"},
+      {"mesh", {{"surface", "torus"}, {"vertices", m.mesh.vertex_count()}, {"faces", m.mesh.face_count()}, {"h", h}}},
+      {"length", cfg.fig16_length},
+      {"machine", machine_json()},
+      {"geodesics", geodesics}};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Throughput and preprocessing at scale.
+
+double heap_bytes() {
+  const struct mallinfo2 mi = mallinfo2();
+  return double(mi.uordblks + mi.hblkhd);
+}
+
+double resident_bytes() {
+  long pages = 0, resident = 0;
+  std::ifstream("/proc/self/statm") >> pages >> resident;
+  return double(resident) * double(sysconf(_SC_PAGESIZE));
+}
+
+json preprocessing_row(int n) {
+  const TriangleSoup soup = make_torus(n, n, 3.0, 1.0);
+  const std::size_t faces = soup.triangles.size();
+  const int repeats = faces > 300000 ? 2 : 3;
+  // Best of `repeats`: make_model, then the stages it runs (it overlaps the BVH with normals and
+  // surface), each alone.
+  std::array<double, 5> best;
+  best.fill(1e300);
+  double mean_edge = 0.0;
+  for (int r = 0; r < repeats; ++r) {
+    auto t0 = Clock::now();
+    { const Model m = make_model(soup); }
+    best[0] = std::min(best[0], seconds_since(t0));
+    t0 = Clock::now();
+    validate_soup(soup);
+    BuiltMesh built = build_halfedge_mesh(soup);
+    built.mesh.validate();
+    mean_edge = compute_stats(built.mesh).mean_edge_length;
+    best[1] = std::min(best[1], seconds_since(t0));
+    t0 = Clock::now();
+    const CornerNormals normals =
+        compute_corner_normals(built.mesh, soup.corner_normals, NormalSource::automatic, soup.source);
+    best[2] = std::min(best[2], seconds_since(t0));
+    t0 = Clock::now();
+    { const Png1Surface surface(built.mesh, normals); }
+    best[3] = std::min(best[3], seconds_since(t0));
+    t0 = Clock::now();
+    std::vector<std::array<std::uint32_t, 3>> triangles(built.mesh.face_count());
+    for (std::size_t f = 0; f < triangles.size(); ++f)
+      for (int i = 0; i < 3; ++i) triangles[f][i] = built.mesh.corners(Face{std::uint32_t(f)})[i].idx();
+    { const TriangleScene scene(built.mesh.positions(), triangles); }
+    best[4] = std::min(best[4], seconds_since(t0));
+  }
+  // Memory: resident and heap growth while one model is alive.
+  malloc_trim(0);
+  const double heap0 = heap_bytes(), rss0 = resident_bytes();
+  const Model m = make_model(soup);
+  malloc_trim(0);
+  const double heap1 = heap_bytes(), rss1 = resident_bytes();
+  std::cout << "preprocessing torus " << n << "x" << n << " (" << faces << " F): make_model " << best[0] << " s, "
+            << (rss1 - rss0) / double(faces) << " B/face resident" << std::endl;
+  return {{"mesh", "torus " + std::to_string(n) + "x" + std::to_string(n)},
+          {"faces", faces},
+          {"vertices", m.mesh.vertex_count()},
+          {"h", mean_edge},
+          {"make_model_s", best[0]},
+          {"make_model_s_per_million_faces", best[0] / (double(faces) / 1e6)},
+          {"mesh_s", best[1]},
+          {"normals_s", best[2]},
+          {"surface_s", best[3]},
+          {"bvh_s", best[4]},
+          {"repeats", repeats},
+          {"bytes_per_face", (rss1 - rss0) / double(faces)},
+          {"heap_bytes_per_face", (heap1 - heap0) / double(faces)},
+          {"surface_bytes_per_face", Png1Surface::bytes_per_face()}};
+}
+
+json throughput(const Config& cfg, const json& table1_json) {
+  json sphere;
+  double table1_steps = 0.0, table1_seconds = 0.0;
+  for (const json& row : table1_json["rows"]) {
+    if (row["method"] != "png1") continue;
+    table1_steps += row["steps"].get<double>();
+    table1_seconds += row["time_s"].get<double>();
+    if (row["surface"] == "sphere" && row["step"] == "h/16") sphere = row;
+  }
+  const Model m = exact_model(make_icosphere(3));
+  const std::vector<BatchJob> jobs = make_jobs(m, random_vertices(m, cfg.table1_seeds), cfg.table1_directions);
+  std::vector<double> runs;
+  const Totals two = best_timed_batch(
+      m, jobs, batch_options(Method::png1, paper_length, m.mean_edge_length / 16, false, 2), cfg.timing_runs, runs);
+  // The paper timed 6000 paths; a smaller (quick) workload is compared per path.
+  const double one_s = sphere["time_s"].get<double>(), paper_s = sphere["paper_time_s"].get<double>();
+  const double per_paper_workload = 6000.0 / double(two.paths);
+  const json tracing = {{"mesh", "sphere 642 V (exact normals)"},
+                        {"step", "h/16"},
+                        {"paths", two.paths},
+                        {"steps", two.steps},
+                        {"time_s_1_thread", one_s},
+                        {"time_s_2_threads", two.seconds},
+                        {"time_s_2_threads_runs", runs},
+                        {"paths_per_second_1_thread", double(two.paths) / one_s},
+                        {"paths_per_second_2_threads", double(two.paths) / two.seconds},
+                        {"speedup_2_threads", one_s / two.seconds},
+                        {"steps_per_second_per_core", double(two.steps) / one_s},
+                        {"steps_per_second_per_core_all_table1_rows", table1_steps / table1_seconds},
+                        {"paper_time_s", paper_s},
+                        {"paper_steps_per_second", double(two.steps) * per_paper_workload / paper_s},
+                        {"speed_vs_paper_per_core", paper_s / (one_s * per_paper_workload)},
+                        {"target_speed_vs_paper_per_core", 10.0}};
+  std::cout << "throughput: " << double(two.steps) / one_s / 1e6 << " M steps/s per core, "
+            << double(two.paths) / two.seconds << " paths/s on 2 threads" << std::endl;
+  json rows = json::array();
+  // Growth exponents over the meshes of 10k faces and more (below, fixed costs dominate; the
+  // quick run fits what it has).
+  std::vector<double> faces, seconds, bytes;
+  for (const int n : cfg.scale_grids) {
+    rows.push_back(preprocessing_row(n));
+    const json& row = rows.back();
+    if (row["faces"].get<double>() < 1e4 && !cfg.quick) continue;
+    faces.push_back(row["faces"].get<double>());
+    seconds.push_back(row["make_model_s"].get<double>());
+    bytes.push_back(row["bytes_per_face"].get<double>() * faces.back());
+  }
+  const json growth = {{"time_exponent", fitted_slope(faces, seconds)},
+                       {"memory_exponent", fitted_slope(faces, bytes)},
+                       {"fitted_from_faces", faces.front()}};
+  return {{"benchmark", "tracing throughput and preprocessing at scale"},
+          {"machine", machine_json()},
+          {"quick", cfg.quick},
+          {"tracing", tracing},
+          {"preprocessing", {{"rows", rows}, {"growth", growth}, {"target_s_per_million_faces", 1.0}}}};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading results back: summary.md and the gnuplot tables.
+
+json read_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  return json::parse(in);
+}
+
+void write_file(const std::string& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + path);
+}
+
+std::string num(double v, int digits = 3) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
+std::string fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+const json* find_row(const json& rows, const std::string& surface, const std::string& method, const std::string& step) {
+  for (const json& r : rows)
+    if (r["surface"] == surface && r["method"] == method && r["step"] == step) return &r;
+  return nullptr;
+}
+
+const std::vector<std::string> table1_surfaces = {"sphere", "ellipsoid", "hyperboloid", "torus"};
+const std::vector<std::string> fig13_surfaces = {"sphere", "ellipsoid", "parabolic_cylinder", "hyperboloid", "torus"};
+
+std::string summary(const std::string& dir) {
+  const json t1 = read_json(dir + "/table1.json"), f8 = read_json(dir + "/fig8.json"),
+             f13 = read_json(dir + "/fig13.json"), f16 = read_json(dir + "/fig16.json"),
+             tp = read_json(dir + "/throughput.json");
+  const json& machine = tp["machine"];
+  const json& rows = t1["rows"];
+  std::ostringstream s;
+  s << "# geotrace benchmark: the seed paper reproduced\n\n"
+    << "Command: `bench/run` (after a Release build; it builds if needed). Machine: "
+    << machine["cpu"].get<std::string>() << ", " << machine["cores"]
+    << " cores. Date: " << machine["date"].get<std::string>() << "."
+    << (tp["quick"].get<bool>() ? " **Quick smoke run: tiny workloads, numbers not meaningful.**" : "") << "\n\n"
+    << "Workload (Table 1): " << t1["workload"]["seeds"] << " random vertices x " << t1["workload"]["directions"]
+    << " directions, length sqrt 3; deviation from the true geodesic on "
+    << t1["workload"]["deviation_directions_per_seed"]
+    << " of the directions per vertex. Definitions, scales and caveats: bench/README.md.\n\n";
+
+  // Targets.
+  s << "## Targets\n\n";
+  std::size_t fifth_met = 0, falling_met = 0;
+  std::ostringstream acc;
+  auto sequence = [&](const std::string& surface, const char* key) {
+    std::string text;
+    std::vector<double> values;
+    for (const char* step : {"h/2", "h/4", "h/8", "h/16"}) {
+      values.push_back((*find_row(rows, surface, "png1", step))[key].get<double>());
+      text += (text.empty() ? "" : ", ") + num(values.back());
+    }
+    return std::pair{values, text};
+  };
+  for (const std::string& surface : table1_surfaces) {
+    const json* fine = find_row(rows, surface, "png1", "h/16");
+    const json* flat = find_row(rows, surface, "straightest", "none");
+    const double ratio = (*fine)["deviation"].get<double>() / (*flat)["deviation"].get<double>();
+    const auto [dev, dev_text] = sequence(surface, "deviation");
+    const auto [err, err_text] = sequence(surface, "step_error");
+    const bool falling = dev[1] <= dev[0] && dev[2] <= dev[1] && dev[3] <= dev[2];
+    fifth_met += ratio <= 0.2;
+    falling_met += falling;
+    std::string floor = "-";
+    for (const json& r : f13["rows"])
+      if (r["surface"] == surface && r["level"] == 0)
+        floor = num(r["surface_distance_mean"], 2) + " / " + num(r["surface_distance_max"], 2);
+    acc << "| " << surface << " | " << num((*fine)["deviation"]) << " | " << num((*flat)["deviation"]) << " | "
+        << num(ratio, 2) << " | " << (ratio <= 0.2 ? "met" : "**not met**") << " | " << dev_text << " | "
+        << (falling ? "met" : "**not met**") << " | " << err_text << " | " << floor << " |\n";
+  }
+  s << "**Accuracy**: deviation at h/16 at most 1/5 of straightest's: " << (fifth_met == 4 ? "met" : "**not met**")
+    << " (" << fifth_met
+    << " of 4 surfaces); deviation falling at every halving of the step: " << (falling_met == 4 ? "met" : "**not met**")
+    << " (" << falling_met << " of 4).\n\n"
+    << "| surface | png1 h/16 | straightest | ratio | <= 1/5 | deviation h/2, h/4, h/8, h/16 | falling | "
+       "step error h/2, h/4, h/8, h/16 | M-hat to S mean / max |\n|---|---|---|---|---|---|---|---|---|\n"
+    << acc.str()
+    << "\nDeviation: mean distance of the M-hat step points from the true geodesic of the smooth surface S. "
+       "Step error: mean distance of the same points from the png1 path at step h/128 on the same M-hat (the "
+       "tracer's own error in the step, on "
+    << t1["workload"]["step_error_directions_per_seed"]
+    << " directions per vertex). Where the deviation stops falling it has reached M-hat's own distance from S "
+       "(last column, Fig. 13(a)): no step can go below that, while the step error keeps falling.\n\n";
+  const json& tr = tp["tracing"];
+  const double speed = tr["speed_vs_paper_per_core"].get<double>();
+  s << "**Speed** (at least 10x the paper per core): " << (speed >= 10 ? "met" : "**not met**")
+    << ". The sphere at h/16, " << tr["paths"]
+    << " paths on one thread: " << fixed(tr["time_s_1_thread"].get<double>(), 2) << " s against the paper's "
+    << tr["paper_time_s"].get<double>() << " s on one 2.83 GHz Core2 core, i.e. x" << num(speed, 2) << " ("
+    << num(tr["steps_per_second_per_core"].get<double>() / 1e6) << " M steps/s per core here, "
+    << num(tr["paper_steps_per_second"].get<double>() / 1e6)
+    << " M steps/s there for the same number of steps; the target needs "
+    << num(10 * tr["paper_steps_per_second"].get<double>() / 1e6)
+    << "). 2 threads: " << fixed(tr["time_s_2_threads"].get<double>(), 2) << " s (x"
+    << num(tr["speedup_2_threads"].get<double>(), 3) << ").\n\n";
+  const json& pre_rows = tp["preprocessing"]["rows"];
+  const json& largest = pre_rows.back();
+  const double per_million = largest["make_model_s_per_million_faces"].get<double>();
+  s << "**Preprocessing** (at most 1 s per million faces on " << machine["cores"]
+    << " cores): " << (per_million <= 1.0 ? "met" : "**not met**") << ": "
+    << fixed(largest["make_model_s"].get<double>(), 3) << " s for " << largest["faces"] << " faces ("
+    << fixed(per_million, 3) << " s per million).\n\n";
+  std::size_t larger = 0, cells = 0;
+  std::ostringstream dl_rows;
+  for (const std::string& surface : table1_surfaces) {
+    const json& coarse = *find_row(rows, surface, "png1", "h/2");
+    const json& fine = *find_row(rows, surface, "png1", "h/16");
+    std::size_t surface_larger = 0;
+    for (const json& r : rows)
+      if (r["surface"] == surface && r["method"] == "png1")
+        surface_larger += r["delta_L"].get<double>() > r["paper_delta_L"].get<double>();
+    larger += surface_larger;
+    cells += 5;
+    dl_rows << "| " << surface << " | " << num(coarse["delta_L"]) << " | " << num(fine["delta_L"]) << " | "
+            << num(fine["delta_L_deviation_paths"]) << " / " << num(fine["delta_L_parametric"]) << " | "
+            << num(coarse["paper_delta_L"]) << " | " << num(fine["paper_delta_L"]) << " | " << surface_larger
+            << " of 5 |\n";
+  }
+  s << "**delta_L beside the paper's**: ours is larger in " << larger << " of " << cells << " cells.\n\n"
+    << "| surface | ours h/2 | ours h/16 | ours h/16, normal / parametric projection (deviation paths) | paper h/2 | "
+       "paper h/16 | ours larger |\n"
+       "|---|---|---|---|---|---|---|\n"
+    << dl_rows.str()
+    << "\ndelta_L = |len(gamma) - len(gamma-hat)| measures the projection from M-hat onto the flat mesh M, not the "
+       "tracer's error: len(gamma-hat) is the arc length L travelled on M-hat, and our gamma is the chain of the M-hat "
+       "points' feet on M, joined straight in the unfolded faces, so it lies on M and its length differs from L by the "
+       "metric distortion between M-hat and M. That depends on the mesh, not on the step or the projection: ours "
+       "hardly moves from h/2 to h/16, the parametric projection (flat point at the same face coordinates, on "
+    << t1["workload"]["deviation_directions_per_seed"]
+    << " directions per vertex) gives the same, and it falls as h^2 under refinement (Fig. 13). On the sphere the "
+       "flat mesh lies inside the sphere, so any curve on M that follows a great circle is shorter, by about L times "
+       "its mean depth below the sphere (the flat deviation is "
+    << num((*find_row(rows, "sphere", "png1", "h/16"))["deviation_flat"]) << " at h/16). The paper's "
+    << num((*find_row(rows, "sphere", "png1", "h/16"))["paper_delta_L"])
+    << " at h/16 on the same mesh is below that floor, and its delta_L falls in proportion to the step, while the "
+       "length of a curve on M that follows the M-hat geodesic tends to a fixed value as the step shrinks: it must "
+       "measure the two lengths differently, in a way its text does not let us reconstruct. We keep the normal "
+       "projection, which gives the deviations above, rather than tune it to win delta_L.\n\n";
+
+  // Table 1.
+  s << "## Table 1\n\n"
+    << "| surface | V / F | h | step | delta_L | paper delta_L | time s (1 thread) | paper time s | M steps/s | "
+       "deviation | deviation max | flat deviation | step error |\n"
+       "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const json& r : rows) {
+    const bool png1 = r["method"] == "png1";
+    s << "| " << r["surface"].get<std::string>() << " | " << r["vertices"] << " / " << r["faces"] << " | "
+      << fixed(r["h"], 6) << " | " << (png1 ? r["step"].get<std::string>() : "straightest") << " | "
+      << (png1 ? num(r["delta_L"]) : "-") << " | " << (png1 ? num(r["paper_delta_L"]) : "-") << " | "
+      << fixed(r["time_s"], 3) << " | " << (png1 ? fixed(r["paper_time_s"], 3) : "-") << " | "
+      << (png1 ? num(r["steps_per_second"].get<double>() / 1e6) : "-") << " | " << num(r["deviation"]) << " | "
+      << num(r["deviation_max"]) << " | " << (png1 ? num(r["deviation_flat"]) : "-") << " | "
+      << (png1 ? num(r["step_error"]) : "-") << " |\n";
+  }
+  s << "\nPaper's meshes: sphere 642 / 1280, h 0.150730; ellipsoid 382 / 760, h 0.467991; hyperboloid 465 / 900, "
+       "h 0.132355; torus 300 / 600, h 0.182588. Adaptive: the paper's rule (§6.3) from a base step h/2. Times: the "
+       "faster of two runs. Straightest rows: time of the same paths on one thread; deviation of its points on M.\n\n";
+
+  // Fig. 8.
+  s << "## Fig. 8: time against step length (one thread, real meshes in [-1,1]^3)\n\n"
+    << "Measured on " << f8["workload"]["seeds"] << " vertices x " << f8["workload"]["directions"]
+    << " directions per mesh (the faster of " << f8["workload"]["timing_runs"]
+    << " runs), time scaled to the paper's 6000 paths; the exponent is the fitted slope of log time against log step "
+       "(the paper: -1).\n\n"
+    << "| mesh | F | h | h/2 | h/4 | h/8 | h/16 | time ~ step^ | M steps/s |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (std::size_t i = 0; i + 3 < f8["rows"].size(); i += 4) {
+    const json& r = f8["rows"][i];
+    s << "| " << r["mesh"].get<std::string>() << " | " << r["faces"] << " | " << num(r["h"]);
+    double steps = 0, secs = 0;
+    for (std::size_t k = 0; k < 4; ++k) {
+      s << " | " << fixed(f8["rows"][i + k]["time_s_per_6000_paths"], 2) << " s";
+      steps += f8["rows"][i + k]["steps"].get<double>();
+      secs += f8["rows"][i + k]["time_s"].get<double>();
+    }
+    s << " | " << num(f8["time_exponent_in_step"][r["mesh"].get<std::string>()], 3) << " | " << num(steps / secs / 1e6)
+      << " |\n";
+  }
+  s << "\n![Fig. 8](fig8.png)\n\n";
+
+  // Fig. 13.
+  s << "## Fig. 13: convergence under refinement (step h/16)\n\n"
+    << "| surface | levels (F) | gap area | order | delta_L | order | M-hat to S (max) | order | deviation | order | "
+       "straightest deviation | order |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const std::string& name : fig13_surfaces) {
+    const json& o = f13["orders"][name];
+    std::string faces, gap, dl, surf, dev, flat;
+    for (const json& r : f13["rows"]) {
+      if (r["surface"] != name) continue;
+      const std::string sep = faces.empty() ? "" : ", ";
+      faces += sep + std::to_string(r["faces"].get<std::size_t>());
+      gap += sep + num(r["gap_area"], 2);
+      dl += sep + num(r["delta_L"], 2);
+      surf += sep + num(r["surface_distance_max"], 2);
+      dev += sep + num(r["deviation"], 2);
+      flat += sep + num(r["deviation_straightest"], 2);
+    }
+    s << "| " << name << " | " << faces << " | " << gap << " | " << num(o["gap_area"], 2) << " | " << dl << " | "
+      << num(o["delta_L"], 2) << " | " << surf << " | " << num(o["surface_distance_max"], 2) << " | " << dev << " | "
+      << num(o["deviation"], 2) << " | " << flat << " | " << num(o["deviation_straightest"], 2) << " |\n";
+  }
+  s << "\nOrders: least-squares slopes of log(metric) against log(h). Gap area and delta_L per path (mean over "
+    << f13["workload"]["seeds"] << " x " << f13["workload"]["directions"]
+    << " paths); deviation of gamma-hat from the true geodesic on " << f13["workload"]["deviation_directions_per_seed"]
+    << " directions per vertex.\n\n"
+    << "![Fig. 13 gap area](fig13_gap.png)\n![Fig. 13 delta_L](fig13_dl.png)\n\n";
+
+  // Fig. 16.
+  s << "## Fig. 16: gap area to the true geodesic on the 600-face torus (length " << f16["length"] << ")\n\n"
+    << "| geodesic | png1 h/2 | png1 h/4 | png1 h/8 | png1 h/16 | png1 h/16 on M-hat | straightest |\n"
+       "|---|---|---|---|---|---|---|\n";
+  for (const json& g : f16["geodesics"]) {
+    s << "| v" << g["vertex"] << " at " << g["angle_degrees"] << " deg";
+    for (const std::size_t k : {0u, 2u, 4u, 6u, 7u, 8u}) s << " | " << num(g["curves"][k]["gap_area"]);
+    s << " |\n";
+  }
+  s << "\n![Fig. 16](fig16.png)\n\n";
+
+  // Throughput and scale.
+  s << "## Throughput and preprocessing\n\n"
+    << "Tracing (sphere, h/16): " << num(tr["paths_per_second_1_thread"].get<double>(), 4) << " paths/s on 1 thread, "
+    << num(tr["paths_per_second_2_threads"].get<double>(), 4) << " on 2; "
+    << num(tr["steps_per_second_per_core"].get<double>() / 1e6) << " M RK4 steps/s per core ("
+    << num(tr["steps_per_second_per_core_all_table1_rows"].get<double>() / 1e6) << " over all Table 1 rows).\n\n"
+    << "| mesh | faces | make_model s | s per M faces | mesh s | normals s | surface s | BVH s | bytes/face |\n"
+    << "|---|---|---|---|---|---|---|---|---|\n";
+  for (const json& r : pre_rows)
+    s << "| " << r["mesh"].get<std::string>() << " | " << r["faces"] << " | " << num(r["make_model_s"]) << " | "
+      << num(r["make_model_s_per_million_faces"]) << " | " << num(r["mesh_s"]) << " | " << num(r["normals_s"]) << " | "
+      << num(r["surface_s"]) << " | " << num(r["bvh_s"]) << " | " << fixed(r["bytes_per_face"], 0) << " |\n";
+  const json& growth = tp["preprocessing"]["growth"];
+  s << "\nGrowth (from " << fixed(growth["fitted_from_faces"], 0) << " faces up): time ~ F^"
+    << num(growth["time_exponent"], 3) << ", memory ~ F^" << num(growth["memory_exponent"], 3) << ".\n";
+
+  // The other benchmarks, when present.
+  if (std::filesystem::exists(dir + "/batch.json")) {
+    const json b = read_json(dir + "/batch.json");
+    s << "\n## bench_batch (batch.json)\n\n"
+      << "| mesh | steps | 1 thread s | 2 threads s | speedup |\n|---|---|---|---|---|\n";
+    for (const json& r : b["rows"])
+      s << "| " << r["mesh"].get<std::string>() << " | " << r["steps"] << " | " << fixed(r["time_s_1_thread"], 2)
+        << " | " << fixed(r["time_s_2_threads"], 2) << " | " << num(r["speedup_2_threads"]) << " |\n";
+    s << "\nPeak memory: " << num(b["memory"]["peak_rss_mib_after_10k_paths"]) << " MiB after 10k paths, "
+      << num(b["memory"]["peak_rss_mib_after_1m_paths"]) << " MiB after 1M.\n";
+  }
+  if (std::filesystem::exists(dir + "/surface.json")) {
+    const json b = read_json(dir + "/surface.json");
+    s << "\n## bench_surface (surface.json)\n\n"
+      << "| mesh | faces | us/face (1 thread) | speedup | bytes/face |\n|---|---|---|---|---|\n";
+    for (const json& r : b["rows"])
+      s << "| " << r["mesh"].get<std::string>() << " | " << r["faces"] << " | " << num(r["build_us_per_face_1_thread"])
+        << " | " << num(r["speedup"]) << " | " << r["bytes_per_face"] << " |\n";
+  }
+  return s.str();
+}
+
+// Tables for bench/plots.gp: blocks separated by two blank lines, each opening with a header
+// line whose first column is the block's title.
+void plot_data(const std::string& dir, const std::string& data_dir) {
+  std::filesystem::create_directories(data_dir);
+  const json f8 = read_json(dir + "/fig8.json"), f13 = read_json(dir + "/fig13.json"),
+             f16 = read_json(dir + "/fig16.json");
+  std::ostringstream d8;
+  std::string mesh;
+  std::size_t fig8_blocks = 0;
+  for (const json& r : f8["rows"]) {
+    if (r["mesh"] != mesh) {
+      mesh = r["mesh"].get<std::string>();
+      ++fig8_blocks;
+      d8 << (d8.tellp() > 0 ? "\n\n" : "") << "\"" << mesh << " (" << r["faces"].get<std::size_t>() << " F)\" time\n";
+    }
+    d8 << r["step_length"].get<double>() << " " << r["time_s_per_6000_paths"].get<double>() << "\n";
+  }
+  write_file(data_dir + "/fig8.dat", d8.str());
+  std::ostringstream d13;
+  for (const std::string& name : fig13_surfaces) {
+    const json& o = f13["orders"][name];
+    d13 << (d13.tellp() > 0 ? "\n\n" : "") << "\"" << name << " (order " << num(o["gap_area"], 2) << ")\" \"" << name
+        << " (order " << num(o["delta_L"], 2) << ")\"\n";
+    for (const json& r : f13["rows"])
+      if (r["surface"] == name)
+        d13 << r["h"].get<double>() << " " << r["gap_area"].get<double>() << " " << r["delta_L"].get<double>() << "\n";
+  }
+  write_file(data_dir + "/fig13.dat", d13.str());
+  std::size_t g = 0;
+  for (const json& geodesic : f16["geodesics"]) {
+    std::ostringstream d16;
+    for (const json& c : geodesic["curves"]) {
+      const std::string title = c["method"] == "straightest"
+                                    ? std::string("straightest")
+                                    : "png1 " + c["step"].get<std::string>() + " on " + c["on"].get<std::string>();
+      d16 << (d16.tellp() > 0 ? "\n\n" : "") << "\"" << title << "\" gap\n";
+      for (const json& p : c["profile"]) d16 << p[0].get<double>() << " " << p[1].get<double>() << "\n";
+    }
+    write_file(data_dir + "/fig16_" + std::to_string(g++) + ".dat", d16.str());
+  }
+  std::ostringstream counts;
+  counts << "fig8_blocks = " << fig8_blocks << "\nfig13_blocks = " << f13["orders"].size()
+         << "\nfig16_geodesics = " << g << "\nfig16_curves = " << f16["geodesics"][0]["curves"].size()
+         << "\narray fig16_titles[" << g << "] = [";
+  for (std::size_t k = 0; k < g; ++k)
+    counts << (k ? ", " : "") << "\"from vertex " << f16["geodesics"][k]["vertex"] << " at "
+           << f16["geodesics"][k]["angle_degrees"].get<double>() << " degrees\"";
+  counts << "]\n";
+  write_file(data_dir + "/counts.gp", counts.str());
+}
+
+void write_json(const std::string& path, const json& j) {
+  write_file(path, j.dump(2) + "\n");
+  std::cout << "wrote " << path << std::endl;
+}
+
+int usage() {
+  std::cerr << "usage: bench_paper [--quick] [--out DIR] [--shared DIR]\n"
+               "       bench_paper --summary [--out DIR]\n"
+               "       bench_paper --plot-data DIR [--out DIR]\n";
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Config cfg;
+  bool write_summary = false;
+  std::string plot_dir;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--quick") {
+      cfg.make_quick();
+    } else if (arg == "--summary") {
+      write_summary = true;
+    } else if ((arg == "--out" || arg == "--shared" || arg == "--plot-data") && i + 1 < argc) {
+      (arg == "--out" ? cfg.out : arg == "--shared" ? cfg.shared : plot_dir) = argv[++i];
+    } else {
+      return usage();
+    }
+  }
+  try {
+    if (write_summary) {
+      write_file(cfg.out + "/summary.md", summary(cfg.out));
+      std::cout << "wrote " << cfg.out << "/summary.md" << std::endl;
+      return 0;
+    }
+    if (!plot_dir.empty()) {
+      plot_data(cfg.out, plot_dir);
+      return 0;
+    }
+    std::filesystem::create_directories(cfg.out);
+    const auto t0 = Clock::now();
+    const json t1 = table1(cfg);
+    write_json(cfg.out + "/table1.json", t1);
+    write_json(cfg.out + "/fig8.json", fig8(cfg));
+    write_json(cfg.out + "/fig13.json", fig13(cfg));
+    write_json(cfg.out + "/fig16.json", fig16(cfg));
+    write_json(cfg.out + "/throughput.json", throughput(cfg, t1));
+    std::cout << "bench_paper: " << seconds_since(t0) << " s" << std::endl;
+  } catch (const std::exception& e) {
+    std::cerr << "bench_paper: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
