@@ -184,6 +184,27 @@ Png1Surface::Png1Surface(const HalfedgeMesh& mesh, const CornerNormals& normals,
 
 namespace {
 
+// The interior point's blend for edge (a, b, c): W = l_a l_b / sigma and I = (p A1 + q B1) / h
+// with p = (1 - l_b) l_a, q = (1 - l_a) l_b, h = l_a + l_b - 2 l_a l_b, and their first partials
+// in (l0, l1, l2) (p, q and h do not depend on l_c).
+struct EdgeBlend {
+  double W, p, q, h;
+  double dW[3], dp[3] = {}, dq[3] = {}, dh[3] = {};
+  EdgeBlend(const double l[3], int a, int b, int c, double sigma)
+      : W(l[a] * l[b] / sigma), p((1 - l[b]) * l[a]), q((1 - l[a]) * l[b]), h(l[a] + l[b] - 2 * l[a] * l[b]) {
+    const double s2 = sigma * sigma;
+    dW[a] = l[b] * l[b] * l[c] / s2;
+    dW[b] = l[a] * l[a] * l[c] / s2;
+    dW[c] = -l[a] * l[b] * (l[a] + l[b]) / s2;
+    dp[a] = 1 - l[b];
+    dp[b] = -l[a];
+    dq[a] = -l[b];
+    dq[b] = 1 - l[a];
+    dh[a] = 1 - 2 * l[b];
+    dh[b] = 1 - 2 * l[a];
+  }
+};
+
 // The ten control points at l and, when `partials` is set, their partial derivatives in l0, l1, l2.
 template <bool with_partials>
 void control_points(const std::array<Vec3, 3>& corner, const std::array<std::array<Vec3, 3>, 3>& A,
@@ -207,24 +228,13 @@ void control_points(const std::array<Vec3, 3>& corner, const std::array<std::arr
     // term (weighted by 6 l0 l1 l2, which vanishes with its first partials) is left out.
     const double h = l[a] + l[b] - 2 * l[a] * l[b];
     if (!(std::abs(sigma) > 1e-300) || !(std::abs(h) > 1e-300)) continue;
-    const double W = l[a] * l[b] / sigma, p = (1 - l[b]) * l[a], q = (1 - l[a]) * l[b];
-    const Vec3 I = (p * A[k][1] + q * B[k][1]) / h;
-    b111 += W * I;
+    const EdgeBlend e(l, a, b, c, sigma);
+    const Vec3 I = (e.p * A[k][1] + e.q * B[k][1]) / h;
+    b111 += e.W * I;
     if constexpr (with_partials) {
-      const double s2 = sigma * sigma;
-      double dW[3], dp[3] = {}, dq[3] = {}, dh[3] = {};
-      dW[a] = l[b] * l[b] * l[c] / s2;
-      dW[b] = l[a] * l[a] * l[c] / s2;
-      dW[c] = -l[a] * l[b] * (l[a] + l[b]) / s2;
-      dp[a] = 1 - l[b];
-      dp[b] = -l[a];
-      dq[a] = -l[b];
-      dq[b] = 1 - l[a];
-      dh[a] = 1 - 2 * l[b];
-      dh[b] = 1 - 2 * l[a];
       for (int m = 0; m < 3; ++m) {
-        const Vec3 dI = (dp[m] * A[k][1] + dq[m] * B[k][1]) / h - (dh[m] / h) * I;
-        db111[m] += dW[m] * I + W * dI;
+        const Vec3 dI = (e.dp[m] * A[k][1] + e.dq[m] * B[k][1]) / h - (e.dh[m] / h) * I;
+        db111[m] += e.dW[m] * I + e.W * dI;
       }
     }
   }
@@ -258,14 +268,9 @@ void control_second(const std::array<std::array<Vec3, 3>, 3>& A, const std::arra
     out.tangent_var[tangent_slot[b][c]] = a;
     const double h = l[a] + l[b] - 2 * l[a] * l[b];
     if (!(std::abs(sigma) > 1e-300) || !(std::abs(h) > 1e-300)) continue;
-    // W = l_a l_b / sigma and I = (p A1 + q B1) / h with p, q, h bilinear in l_a, l_b.
+    const EdgeBlend e(l, a, b, c, sigma);
     const double s2 = sigma * sigma, s3 = s2 * sigma;
-    const double W = l[a] * l[b] / sigma, p = (1 - l[b]) * l[a], q = (1 - l[a]) * l[b];
     const double ds[3] = {l[1] + l[2], l[0] + l[2], l[0] + l[1]};  // d sigma / d l_m
-    double dW[3], dp[3] = {}, dq[3] = {}, dh[3] = {};
-    dW[a] = l[b] * l[b] * l[c] / s2;
-    dW[b] = l[a] * l[a] * l[c] / s2;
-    dW[c] = -l[a] * l[b] * (l[a] + l[b]) / s2;
     double ddW[3][3];
     ddW[a][a] = -2 * l[b] * l[b] * l[c] * ds[a] / s3;
     ddW[b][b] = -2 * l[a] * l[a] * l[c] * ds[b] / s3;
@@ -273,24 +278,19 @@ void control_second(const std::array<std::array<Vec3, 3>, 3>& A, const std::arra
     ddW[a][b] = ddW[b][a] = 2 * l[b] * l[c] / s2 - 2 * l[b] * l[b] * l[c] * ds[b] / s3;
     ddW[a][c] = ddW[c][a] = l[b] * l[b] / s2 - 2 * l[b] * l[b] * l[c] * ds[c] / s3;
     ddW[b][c] = ddW[c][b] = l[a] * l[a] / s2 - 2 * l[a] * l[a] * l[c] * ds[c] / s3;
-    dp[a] = 1 - l[b];
-    dp[b] = -l[a];
-    dq[a] = -l[b];
-    dq[b] = 1 - l[a];
-    dh[a] = 1 - 2 * l[b];
-    dh[b] = 1 - 2 * l[a];
     // Mixed second partials in (a, b) only: p_ab = q_ab = -1, h_ab = -2.
     double ddp[3][3] = {}, ddq[3][3] = {}, ddh[3][3] = {};
     ddp[a][b] = ddp[b][a] = -1;
     ddq[a][b] = ddq[b][a] = -1;
     ddh[a][b] = ddh[b][a] = -2;
-    const Vec3 I = (p * A[k][1] + q * B[k][1]) / h;
+    const Vec3 I = (e.p * A[k][1] + e.q * B[k][1]) / h;
     Vec3 dI[3];
-    for (int m = 0; m < 3; ++m) dI[m] = (dp[m] * A[k][1] + dq[m] * B[k][1] - dh[m] * I) / h;
+    for (int m = 0; m < 3; ++m) dI[m] = (e.dp[m] * A[k][1] + e.dq[m] * B[k][1] - e.dh[m] * I) / h;
     for (int m = 0; m < 3; ++m)
       for (int n = 0; n < 3; ++n) {
-        const Vec3 ddI = (ddp[m][n] * A[k][1] + ddq[m][n] * B[k][1] - dh[m] * dI[n] - dh[n] * dI[m] - ddh[m][n] * I) / h;
-        out.interior[m][n] += ddW[m][n] * I + dW[m] * dI[n] + dW[n] * dI[m] + W * ddI;
+        const Vec3 ddI =
+            (ddp[m][n] * A[k][1] + ddq[m][n] * B[k][1] - e.dh[m] * dI[n] - e.dh[n] * dI[m] - ddh[m][n] * I) / h;
+        out.interior[m][n] += ddW[m][n] * I + e.dW[m] * dI[n] + e.dW[n] * dI[m] + e.W * ddI;
       }
   }
 }
