@@ -89,9 +89,7 @@ int run_eval(const geotrace::Model& model, const std::vector<std::string>& queri
     if (seed.kind != geotrace::Seed::Kind::face)
       throw geotrace::InputError("--at '" + q + "': expected a face point f:FACE:B0,B1,B2");
     const geotrace::SurfacePoint p = geotrace::resolve_seed(model.mesh, seed);
-    const auto& c = model.mesh.corners(p.face);
-    const geotrace::Vec3 flat = p.bary[0] * model.mesh.position(c[0]) + p.bary[1] * model.mesh.position(c[1]) +
-                                p.bary[2] * model.mesh.position(c[2]);
+    const geotrace::Vec3 flat = model.mesh.position(p);
     const geotrace::SurfaceSample s = model.surface.eval(p);
     results.push_back({{"face", p.face.idx()},
                        {"bary", p.bary},
@@ -253,14 +251,10 @@ int run_trace(const TraceArguments& a) {
 
   for (Seed& s : random_vertex_seeds(model.mesh, a.random_seeds, a.rng_seed)) seeds.push_back(std::move(s));
   std::vector<SurfacePoint> starts;
+  std::vector<Vec3> normals;  // M-hat's normal at each seed
   for (const Seed& seed : seeds) {
-    if (seed.kind != Seed::Kind::point) {
-      starts.push_back(resolve_seed(model.mesh, seed));
-      continue;
-    }
-    const auto hit = model.scene->closest_point({seed.values[0], seed.values[1], seed.values[2]});
-    if (!hit) throw InputError("seed '" + seed.text + "': no closest point on the mesh");
-    starts.push_back(SurfacePoint{Face{hit->face}, hit->bary});
+    starts.push_back(resolve_seed(model, seed));
+    normals.push_back(model.surface.eval(starts.back()).normal);
   }
 
   // Jobs: seed-major, every seed with every direction.
@@ -277,14 +271,14 @@ int run_trace(const TraceArguments& a) {
       j.direction = direction_at_angle(model, j.start, a.angles[k - dirs.size()]);
     else
       j.direction = direction_at_angle(model, j.start, 360.0 * double(k - dirs.size() - a.angles.size()) / a.directions);
-    const Vec3 n = model.surface.eval(j.start).normal;
+    const Vec3& n = normals[j.seed];
     j.direction = normalize(j.direction - dot(j.direction, n) * n);
     return j;
   };
   // Only --dir vectors can be parallel to a seed's normal (angles are tangent by construction):
   // check them all before anything is written.
   for (std::size_t i = 0; i < starts.size(); ++i) {
-    const Vec3 n = model.surface.eval(starts[i]).normal;
+    const Vec3& n = normals[i];
     for (const Vec3& d : dirs)
       if (!(norm(d - dot(d, n) * n) > 1e-9 * norm(d)))
         throw InputError("seed '" + seeds[i].text + "': the direction is parallel to the surface normal there");
@@ -338,14 +332,7 @@ int run_expmap(const ExpmapArguments& a) {
   const Seed seed = parse_seed(a.seed);
   if (!(a.radius > 0.0) || !std::isfinite(a.radius)) throw InputError("--radius must be a positive finite number");
   const Model model = a.mesh.load();
-  SurfacePoint start;
-  if (seed.kind == Seed::Kind::point) {
-    const auto hit = model.scene->closest_point({seed.values[0], seed.values[1], seed.values[2]});
-    if (!hit) throw InputError("seed '" + seed.text + "': no closest point on the mesh");
-    start = SurfacePoint{Face{hit->face}, hit->bary};
-  } else {
-    start = resolve_seed(model.mesh, seed);
-  }
+  const SurfacePoint start = resolve_seed(model, seed);
   ExpMapOptions options;
   options.radius = a.radius;
   options.directions = a.directions;

@@ -127,4 +127,11 @@ SurfacePoint resolve_seed(const HalfedgeMesh& mesh, const Seed& seed) {
   bad(text, "a point seed needs the closest-point query");
 }
 
+SurfacePoint resolve_seed(const Model& model, const Seed& seed) {
+  if (seed.kind != Seed::Kind::point) return resolve_seed(model.mesh, seed);
+  const auto hit = model.scene->closest_point({seed.values[0], seed.values[1], seed.values[2]});
+  if (!hit) bad(seed.text, "no closest point on the mesh");
+  return SurfacePoint{Face{hit->face}, hit->bary};
+}
+
 }  // namespace geotrace

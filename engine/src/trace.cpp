@@ -22,11 +22,6 @@ using Bary = std::array<double, 3>;
 constexpr double inside_tolerance = 1e-12;
 constexpr double vertex_tolerance = 1e-10;
 
-Vec3 flat_point(const HalfedgeMesh& mesh, const SurfacePoint& p) {
-  const auto& c = mesh.corners(p.face);
-  return p.bary[0] * mesh.position(c[0]) + p.bary[1] * mesh.position(c[1]) + p.bary[2] * mesh.position(c[2]);
-}
-
 // (du, dv) with du * S_u + dv * S_v closest to t, as a barycentric displacement.
 Bary chart_displacement(const SurfaceSample& s, const Vec3& t) {
   const double g11 = dot(s.du, s.du), g12 = dot(s.du, s.dv), g22 = dot(s.dv, s.dv);
@@ -153,7 +148,7 @@ SurfacePoint Png1Tracer::project(const SurfacePoint& on_patch, const Vec3& xhat,
     Vertex common[3];
     return shared_vertices(mesh_, f, g, common) > 0;
   };
-  const double gap = norm(xhat - flat_point(mesh_, on_patch));
+  const double gap = norm(xhat - mesh_.position(on_patch));
   const double reach = 4.0 * gap + 1e-9 * (norm(xhat) + 1.0);
   std::optional<SurfacePoint> best;
   double best_t = 1e300;
@@ -517,7 +512,7 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
   // their own face coordinates).
   const Vec3* surface_point = nullptr;
   auto push = [&](const SurfacePoint& p, bool crossing) {
-    const Vec3 flat = flat_point(mesh_, p);
+    const Vec3 flat = mesh_.position(p);
     if (!path.points.empty()) {
       if (flat == path.points.back().xyz) return;  // the same point again (a vertex passed)
       path.length_mesh += norm(flat - path.points.back().xyz);

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <string>
 
+#include "geotrace/engine/model.h"
 #include "geotrace/mesh/halfedge_mesh.h"
 #include "geotrace/mesh/surface_point.h"
 
@@ -29,5 +30,7 @@ Seed parse_seed(const std::string& text);
 // and summing to 1 within 1e-9, edge parameter in [0, 1], the edge existing. A vertex seed
 // lands in the first face of the vertex's fan. Throws InputError with a one-line message.
 SurfacePoint resolve_seed(const HalfedgeMesh& mesh, const Seed& seed);
+// The same for every kind of seed: point seeds land on the closest point of the model's mesh.
+SurfacePoint resolve_seed(const Model& model, const Seed& seed);
 
 }  // namespace geotrace

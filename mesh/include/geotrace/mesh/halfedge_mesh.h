@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "geotrace/mesh/handles.h"
+#include "geotrace/mesh/surface_point.h"
 #include "geotrace/mesh/vec3.h"
 
 namespace geotrace {
@@ -78,6 +79,11 @@ class HalfedgeMesh {
   int corner_index(Halfedge h) const noexcept;
   // Unit normal of the face in its own half-edge orientation.
   Vec3 face_normal(Face f) const noexcept;
+  // The point of the flat mesh at p: sum of p.bary[i] * corners(p.face)[i].
+  Vec3 position(const SurfacePoint& p) const noexcept {
+    const auto& c = face_corners_[p.face.idx()];
+    return p.bary[0] * position(c[0]) + p.bary[1] * position(c[1]) + p.bary[2] * position(c[2]);
+  }
   double face_area(Face f) const noexcept;
   // The boundary-loop "face" of loop i, and one of its exterior halfedges.
   Face boundary_loop(std::size_t i) const noexcept { return Face(std::uint32_t(face_count() + i)); }
