@@ -11,6 +11,7 @@ endif()
 option(GEOTRACE_WERROR "Treat warnings in geotrace's own code as errors" OFF)
 option(GEOTRACE_BUILD_TESTS "Build the doctest suite" ON)
 set(GEOTRACE_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined or thread")
+option(GEOTRACE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; instruments every target)" OFF)
 
 find_package(TBB REQUIRED)
 find_package(embree 3 REQUIRED)
@@ -41,6 +42,9 @@ add_subdirectory(bench)
 if(GEOTRACE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(GEOTRACE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Install: headers, libraries, the program and a CMake package, so that another project can

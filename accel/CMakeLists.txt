@@ -1,5 +1,6 @@
 add_library(geotrace_accel
   src/embree_scene.cpp
+  src/render_scene.cpp
 )
 add_library(geotrace::accel ALIAS geotrace_accel)
 target_include_directories(geotrace_accel PUBLIC

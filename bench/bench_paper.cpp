@@ -850,6 +850,42 @@ json preprocessing_row(int n) {
           {"surface_bytes_per_face", Png1Surface::bytes_per_face()}};
 }
 
+// What one patch evaluation costs (one thread, random interior points of the 642-vertex sphere,
+// best of three passes): its position; with its tangent plane (Newton iterations, the projection's
+// normal); with the shape operator (each RK4 stage point). An RK4 step needs the shape operator
+// at two new points (the half step and the step's end; the start's is the last step's end), so
+// 1 / (2 shape) bounds the steps per second this tracer can reach, whatever else it does.
+json evaluation_costs(const Model& m, std::size_t count) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<std::pair<Face, std::array<double, 3>>> at(count);
+  for (auto& [f, l] : at) {
+    f = Face{std::uint32_t(rng() % m.mesh.face_count())};
+    double u = unit(rng), v = unit(rng);
+    if (u + v > 1) u = 1 - u, v = 1 - v;
+    l = {1 - u - v, u, v};
+  }
+  double sink = 0.0;
+  auto time = [&](auto&& evaluate) {
+    double best = 1e300;
+    for (int pass = 0; pass < 3; ++pass) {
+      const auto t0 = Clock::now();
+      for (const auto& [f, l] : at) sink += evaluate(f, l);
+      best = std::min(best, seconds_since(t0) / double(count) * 1e9);
+    }
+    return best;
+  };
+  const double position_ns = time([&](Face f, const std::array<double, 3>& l) { return m.surface.position(f, l).x; });
+  const double eval_ns = time([&](Face f, const std::array<double, 3>& l) { return m.surface.eval(f, l).normal.x; });
+  const double shape_ns = time([&](Face f, const std::array<double, 3>& l) { return m.surface.shape(f, l).normal_u.x; });
+  if (!std::isfinite(sink)) throw std::runtime_error("evaluation costs: non-finite patch values");
+  return {{"points", count},
+          {"position_ns", position_ns},
+          {"eval_ns", eval_ns},
+          {"shape_ns", shape_ns},
+          {"steps_per_second_bound", 1e9 / (2 * shape_ns)}};
+}
+
 json throughput(const Config& cfg, const json& table1_json) {
   json sphere;
   double table1_steps = 0.0, table1_seconds = 0.0;
@@ -882,7 +918,8 @@ json throughput(const Config& cfg, const json& table1_json) {
                         {"paper_time_s", paper_s},
                         {"paper_steps_per_second", double(two.steps) * per_paper_workload / paper_s},
                         {"speed_vs_paper_per_core", paper_s / (one_s * per_paper_workload)},
-                        {"target_speed_vs_paper_per_core", 10.0}};
+                        {"target_speed_vs_paper_per_core", 10.0},
+                        {"evaluation", evaluation_costs(m, cfg.quick ? 1 << 12 : 1 << 20)}};
   std::cout << "throughput: " << double(two.steps) / one_s / 1e6 << " M steps/s per core, "
             << double(two.paths) / two.seconds << " paths/s on 2 threads" << std::endl;
   json rows = json::array();
@@ -1014,7 +1051,23 @@ std::string summary(const std::string& dir) {
     << " M steps/s there for the same number of steps; the target needs "
     << num(10 * tr["paper_steps_per_second"].get<double>() / 1e6)
     << "). 2 threads: " << fixed(tr["time_s_2_threads"].get<double>(), 2) << " s (x"
-    << num(tr["speedup_2_threads"].get<double>(), 3) << ").\n\n";
+    << num(tr["speedup_2_threads"].get<double>(), 3) << ").";
+  if (tr.contains("evaluation")) {
+    const json& ev = tr["evaluation"];
+    const double bound = ev["steps_per_second_bound"].get<double>();
+    s << " One patch evaluation costs " << fixed(ev["position_ns"].get<double>(), 0) << " ns (position), "
+      << fixed(ev["eval_ns"].get<double>(), 0) << " ns (with its tangent plane), "
+      << fixed(ev["shape_ns"].get<double>(), 0)
+      << " ns (with the shape operator). An RK4 step needs the shape operator at two new points (its half step "
+         "and its end), so no RK4 step at delta = h/16 can be cheaper than "
+      << fixed(2 * ev["shape_ns"].get<double>(), 0) << " ns here: at most " << num(bound / 1e6)
+      << " M steps/s per core, x" << num(bound / tr["paper_steps_per_second"].get<double>(), 2)
+      << " the paper's, before any Newton iteration, projection or output. The 10x target needs "
+      << fixed(1e9 / (10 * tr["paper_steps_per_second"].get<double>()), 0)
+      << " ns per step: unreachable for this method on these patches (it would need fewer, larger steps: "
+         "an error-controlled integrator, see README).";
+  }
+  s << "\n\n";
   const json& pre_rows = tp["preprocessing"]["rows"];
   const json& largest = pre_rows.back();
   const double per_million = largest["make_model_s_per_million_faces"].get<double>();

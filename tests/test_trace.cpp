@@ -135,12 +135,15 @@ TEST_CASE("on a fixed mesh the M-hat path converges as the step shrinks") {
     const std::string name = surface == 0 ? "sphere 162 V" : "torus 300 V";
     MESSAGE(name << ": end point error at h/2, h/4, h/8: " << errors[0] << ", " << errors[1] << ", " << errors[2]
                  << "  orders " << std::log2(errors[0] / errors[1]) << ", " << std::log2(errors[1] / errors[2]));
-    // The sectional step's chord leaves the geodesic by O(delta^3) per step: second order overall
-    // (measured 1.99, 2.00 on the sphere). On the coarse torus the curvature jumps across patch
-    // edges (G1, not C2) pull it down (measured 1.74, 1.36).
-    const double min_order = surface == 0 ? 1.8 : 1.2;
+    // Measured on the sphere 8.8e-5, 1.0e-5, 2.1e-6 (orders 3.1, 2.2): each step ends at arc
+    // length delta (chord shortened by k_n^2 delta^2 / 24); with a plain chord of delta every point
+    // runs ahead, 1.8e-3, 4.6e-4, 1.2e-4 (second order). On the coarse torus the curvature jumps
+    // across patch edges (G1, not C2) dominate: 1.08e-2, 3.7e-3, 1.5e-3 (orders 1.55, 1.26;
+    // 1.38e-2 at h/2 with plain chords).
+    const double min_order = surface == 0 ? 2.0 : 1.2;
     CHECK(std::log2(errors[0] / errors[1]) > min_order);
     CHECK(std::log2(errors[1] / errors[2]) > min_order);
+    CHECK(errors[0] < (surface == 0 ? 2e-4 : 1.25e-2));
   }
 }
 

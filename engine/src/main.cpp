@@ -1,15 +1,19 @@
 // The geotrace command-line program.
 //
 // Exit codes: 0 success; 1 bad input (unreadable or malformed mesh, non-manifold topology, bad
-// seed or value); 2 usage error (unknown command or option, missing argument). Every error is
-// one line on stderr.
+// seed or value); 2 usage error, whatever CLI11 rejects while parsing (unknown command or option,
+// missing argument, a value of the wrong type or outside the option's set or range, such as
+// --threads 0). Every error is one line on stderr.
 #include <CLI/CLI.hpp>
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <iostream>
@@ -17,6 +21,7 @@
 #include <sstream>
 #include <vector>
 #include <string>
+#include <utility>
 
 #include "geotrace/engine/info.h"
 #include "geotrace/engine/model.h"
@@ -24,10 +29,12 @@
 #include "geotrace/engine/batch.h"
 #include "geotrace/engine/expmap.h"
 #include "geotrace/engine/output.h"
+#include "geotrace/engine/render.h"
 #include "geotrace/engine/seed.h"
 #include "geotrace/engine/trace.h"
 #include "geotrace/mesh/stats.h"
 #include "geotrace/mesh/errors.h"
+#include "geotrace/mesh/format.h"
 
 namespace {
 
@@ -35,8 +42,13 @@ constexpr int exit_input_error = 1;
 constexpr int exit_usage_error = 2;
 
 int report(const char* kind, std::string message, int code) {
-  for (char& c : message)
-    if (c == '\n' || c == '\r') c = ' ';
+  for (char& c : message) {  // one line of text, whatever the input held
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\n' || c == '\r' || c == '\t')
+      c = ' ';
+    else if (u < 0x20 || u == 0x7f)
+      c = '?';
+  }
   std::cerr << "geotrace: " << kind << ": " << message << "\n";
   return code;
 }
@@ -130,6 +142,27 @@ geotrace::Vec3 parse_vector(const std::string& text) {
   return {s.values[0], s.values[1], s.values[2]};
 }
 
+// The same for an option, named in the error.
+geotrace::Vec3 parse_vector_option(const std::string& text, const char* option) {
+  try {
+    return parse_vector(text);
+  } catch (const geotrace::InputError&) {
+    throw geotrace::InputError(std::string(option) + " '" + text + "': expected three finite numbers X,Y,Z");
+  }
+}
+
+// An image --out: a .png file in an existing folder that we may write to, checked before the work.
+void check_image_path(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  if (fs::is_directory(path)) throw geotrace::InputError(path + ": is a directory");
+  if (ext != ".png") throw geotrace::InputError(path + ": images are written as PNG; name the file .png");
+  const fs::path folder = fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
+  if (!fs::is_directory(folder)) throw geotrace::InputError(path + ": cannot write (no folder " + folder.string() + ")");
+  if (::access(folder.c_str(), W_OK) != 0) throw geotrace::InputError(path + ": cannot write (folder " + folder.string() + " is not writable)");
+}
+
 struct TraceArguments {
   MeshArguments mesh;
   std::vector<std::string> seeds;
@@ -147,10 +180,13 @@ struct TraceArguments {
   std::string out, format, summary;
   int threads = 0;
   bool no_progress = false, quiet = false;
+  std::string render, render_color_by = "direction", render_tube_radius = "1.5px", render_view;
+  int render_width = 1200, render_height = 800, render_samples = 4;
 };
 
 // Seeds, one per line, '#' starting a comment; errors name the file and line.
 std::vector<geotrace::Seed> read_seeds_file(const std::string& path) {
+  if (std::filesystem::is_directory(path)) throw geotrace::InputError(path + ": is a directory, not a seeds file");
   std::ifstream in(path);
   if (!in) throw geotrace::InputError(path + ": cannot read the seeds file");
   std::vector<geotrace::Seed> seeds;
@@ -229,8 +265,10 @@ int run_trace(const TraceArguments& a) {
     } catch (const InputError&) {
       throw InputError("--dir '" + d + "': expected three finite numbers X,Y,Z");
     }
-    if (!(norm(v) > 0.0)) throw InputError("--dir '" + d + "': the direction is zero");
-    dirs.push_back(v);
+    // Scaled so that its largest component is +-1: huge or tiny vectors neither overflow nor underflow.
+    const double largest = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+    if (!(largest > 0.0)) throw InputError("--dir '" + d + "': the direction is zero");
+    dirs.push_back(v / largest);
   }
   for (double angle : a.angles)
     if (!std::isfinite(angle)) throw InputError("--angle must be finite");
@@ -239,6 +277,19 @@ int run_trace(const TraceArguments& a) {
                               : !a.out.empty()  ? format_from_path(a.out)
                                                 : OutputFormat::json;
   const Method method = a.method == "straightest" ? Method::straightest : Method::png1;
+  std::optional<RenderOptions> picture;  // --render: checked before anything is traced
+  if (!a.render.empty()) {
+    picture.emplace();
+    picture->width = a.render_width;
+    picture->height = a.render_height;
+    picture->samples = a.render_samples;
+    picture->threads = a.threads;
+    picture->color_by = a.render_color_by == "seed" ? ColorBy::seed : ColorBy::direction;
+    picture->groups = {PathStyle{.radius = parse_tube_radius(a.render_tube_radius)}};
+    if (!a.render_view.empty()) picture->view = parse_vector_option(a.render_view, "--render-view");
+    validate_render_options(*picture, "--render-");
+    check_image_path(a.render);
+  }
 
   const Model model = a.mesh.load();
   BatchOptions options;
@@ -248,6 +299,7 @@ int run_trace(const TraceArguments& a) {
   options.trace.step = parse_step(a.step, model.mean_edge_length);
   options.trace.adaptive = a.adaptive;
   options.trace.projection = a.projection == "parametric" ? Projection::parametric : Projection::normal;
+  check_trace_options(model, method, options.trace);  // before anything is written
 
   for (Seed& s : random_vertex_seeds(model.mesh, a.random_seeds, a.rng_seed)) seeds.push_back(std::move(s));
   std::vector<SurfacePoint> starts;
@@ -286,6 +338,8 @@ int run_trace(const TraceArguments& a) {
   const std::size_t count = starts.size() * per_seed;
   const OutputInfo info{model.path, a.method, options.trace.length, options.trace.step, method == Method::png1};
   Progress progress(count, !a.quiet && !a.no_progress && ::isatty(STDERR_FILENO));
+  std::vector<RenderPath> drawn;  // with --render: each path's polyline, thinned as it comes
+  const double render_tolerance = picture ? polyline_tolerance(model, *picture) : 0.0;
 
   auto run = [&](std::ostream* points, std::ostream* summary) {
     std::optional<PathWriter> writer;
@@ -296,14 +350,22 @@ int run_trace(const TraceArguments& a) {
       const TracedPath t{j.seed, j.direction_index, j.direction, std::move(path)};
       if (writer) writer->write(t);
       if (summaries) summaries->write(t);
+      if (picture) {
+        RenderPath& p = drawn.emplace_back(RenderPath{{}, j.seed, j.direction_index, 0});
+        p.points.reserve(t.path.points.size());
+        for (const PathPoint& q : t.path.points) p.points.push_back(q.xyz);
+        simplify_polyline(p.points, render_tolerance);
+      }
       if (points && !*points) throw InputError("write failed");
       progress.update(i + 1);
     });
     if (writer) writer->finish();
   };
-  const bool to_stdout = a.out.empty() && a.summary.empty();
+  const bool to_stdout = a.out.empty() && a.summary.empty() && a.render.empty();
   if (to_stdout) {
     run(&std::cout, nullptr);
+  } else if (a.out.empty() && a.summary.empty()) {
+    run(nullptr, nullptr);
   } else if (a.summary.empty()) {
     write_file_atomically(a.out, [&](std::ostream& o) { run(&o, nullptr); });
   } else if (a.out.empty()) {
@@ -313,6 +375,7 @@ int run_trace(const TraceArguments& a) {
       write_file_atomically(a.summary, [&](std::ostream& s2) { run(&o, &s2); });
     });
   }
+  if (picture) write_png(a.render, render(model, drawn, *picture));
   return 0;
 }
 
@@ -340,6 +403,92 @@ int run_expmap(const ExpmapArguments& a) {
   options.trace.step = parse_step(a.step, model.mean_edge_length);
   const ExpMap map = compute_expmap(model, start, options);
   write_file_atomically(a.out, [&](std::ostream& o) { write_expmap_obj(o, model, map); });
+  return 0;
+}
+
+struct RenderArguments {
+  MeshArguments mesh;
+  std::vector<std::string> paths;
+  std::string out;
+  int width = 1200, height = 800, samples = 4, threads = 0;
+  std::string camera = "auto", eye, target, view, up = "0,1,0";
+  double fov = 30.0;
+  bool wireframe = false;
+  std::string color_by;  // default: file with several --paths, else direction
+  std::vector<std::string> tube_radius, path_color, path_style;  // none, one for all files, or one per file
+  std::string background = "ffffff", mesh_color = "d6d2ca";
+  std::string checkerboard, checker_step = "0.0625h";
+  double radius = 0.0;
+  std::optional<double> checker_size;  // default radius / 8
+  int checker_directions = 120;
+
+  // A usage error the parser cannot see: a per-file list whose length is neither 1 nor the
+  // number of --paths files.
+  std::string usage_problem() const {
+    const std::size_t files = std::max<std::size_t>(1, paths.size());
+    for (const auto& [name, list] : {std::pair{"--tube-radius", &tube_radius}, std::pair{"--path-color", &path_color},
+                                     std::pair{"--path-style", &path_style}})
+      if (list->size() > 1 && list->size() != files)
+        return std::string(name) + " is given " + std::to_string(list->size()) + " times: give it once, or once per --paths file (" +
+               std::to_string(files) + ")";
+    return {};
+  }
+};
+
+// `geotrace render`: the mesh, and paths files drawn on it, as a PNG.
+int run_render(const RenderArguments& a) {
+  using namespace geotrace;
+  RenderOptions o;
+  o.width = a.width;
+  o.height = a.height;
+  o.samples = a.samples;
+  o.threads = a.threads;
+  o.wireframe = a.wireframe;
+  if (!a.eye.empty()) o.eye = parse_vector_option(a.eye, "--eye");
+  if (!a.target.empty()) o.target = parse_vector_option(a.target, "--target");
+  if (!a.view.empty()) o.view = parse_vector_option(a.view, "--view");
+  o.up = parse_vector_option(a.up, "--up");
+  o.fov_degrees = a.fov;
+  o.background = parse_color(a.background);
+  o.mesh_color = parse_color(a.mesh_color);
+  const std::size_t files = std::max<std::size_t>(1, a.paths.size());
+  o.color_by = a.color_by == "seed" ? ColorBy::seed
+               : a.color_by == "file" || (a.color_by.empty() && files > 1) ? ColorBy::group
+                                                                             : ColorBy::direction;
+  auto per_file = [](const std::vector<std::string>& list, std::size_t k) -> const std::string* {
+    return list.empty() ? nullptr : &list[list.size() == 1 ? 0 : k];
+  };
+  for (std::size_t k = 0; k < files; ++k) {
+    PathStyle style;
+    if (const std::string* r = per_file(a.tube_radius, k)) style.radius = parse_tube_radius(*r);
+    if (const std::string* c = per_file(a.path_color, k); c && *c != "auto") style.color = parse_color(*c);
+    if (const std::string* s = per_file(a.path_style, k)) style.dashed = *s == "dashed";
+    o.groups.push_back(style);
+  }
+  std::optional<Seed> checker_seed;
+  if (!a.checkerboard.empty()) {
+    checker_seed = parse_seed(a.checkerboard);
+    if (!(a.radius > 0.0) || !std::isfinite(a.radius)) throw InputError("--radius must be a positive finite number");
+    if (a.checker_size && !(*a.checker_size > 0.0 && std::isfinite(*a.checker_size)))
+      throw InputError("--checker-size must be a positive finite number");
+  }
+  validate_render_options(o);
+  check_image_path(a.out);
+
+  const Model model = a.mesh.load();
+  resolve_camera(model.mesh, o);  // --up parallel to the view: an error before the paths are read
+  std::vector<RenderPath> paths;
+  for (std::size_t k = 0; k < a.paths.size(); ++k)
+    for (RenderPath& p : read_paths_json(a.paths[k], model.mesh, k)) paths.push_back(std::move(p));
+  if (checker_seed) {
+    ExpMapOptions expmap;
+    expmap.radius = a.radius;
+    expmap.directions = a.checker_directions;
+    expmap.trace.step = parse_step(a.checker_step, model.mean_edge_length);
+    ExpMap map = compute_expmap(model, resolve_seed(model, *checker_seed), expmap);
+    o.checkerboard = Checkerboard{std::move(map.uv), a.checker_size.value_or(a.radius / 8.0)};
+  }
+  write_png(a.out, render(model, paths, o));
   return 0;
 }
 
@@ -371,14 +520,14 @@ int main(int argc, char** argv) {
   trace->add_option("--seeds", trace_args.seeds_file, "File of seeds, one per line ('#' comments)");
   trace->add_option("--random-seeds", trace_args.random_seeds, "K distinct random vertices as seeds");
   trace->add_option("--rng-seed", trace_args.rng_seed, "Random generator seed for --random-seeds")->capture_default_str();
-  trace->add_option("--threads", trace_args.threads, "Threads (default: all cores)")->check(CLI::PositiveNumber);
+  trace->add_option("--threads", trace_args.threads, "Threads (default: all cores)")->check(CLI::Range(1, 65536));
   trace->add_option("--summary", trace_args.summary, "CSV file with one row per path (seed, direction, termination, lengths, end point)");
   trace->add_flag("--no-progress", trace_args.no_progress, "No progress bar on stderr");
   trace->add_flag("--quiet", trace_args.quiet, "Nothing on stderr but errors");
   trace->add_option("--dir", trace_args.dirs, "Direction X,Y,Z, projected into the tangent plane (repeatable)");
   trace->add_option("--angle", trace_args.angles, "Direction as an angle in degrees from the reference direction (repeatable)");
   trace->add_option("--directions", trace_args.directions, "N evenly spaced directions per seed")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 1000000000));
   trace->add_option("--length", trace_args.length, "Arc length L of every path")->required();
   trace->add_option("--step", trace_args.step, "Step: a multiple of the mean edge length h (0.0625h) or absolute")
       ->capture_default_str();
@@ -393,6 +542,18 @@ int main(int argc, char** argv) {
   trace->add_option("--out", trace_args.out, "Output file (default: standard output)");
   trace->add_option("--format", trace_args.format, "json, csv or obj (default: from --out's extension, else json)")
       ->check(CLI::IsMember({"json", "csv", "obj"}));
+  trace->add_option("--render", trace_args.render, "Also draw the paths on the mesh into this PNG (automatic camera)");
+  trace->add_option("--render-width", trace_args.render_width, "--render: image width in pixels")->capture_default_str();
+  trace->add_option("--render-height", trace_args.render_height, "--render: image height in pixels")->capture_default_str();
+  trace->add_option("--render-samples", trace_args.render_samples, "--render: samples per pixel, a square number")
+      ->capture_default_str();
+  trace->add_option("--render-color-by", trace_args.render_color_by, "--render: a hue per direction or per seed")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"direction", "seed"}));
+  trace->add_option("--render-view", trace_args.render_view, "--render: automatic camera looking from direction X,Y,Z");
+  trace->add_option("--render-tube-radius", trace_args.render_tube_radius,
+                    "--render: path radius, absolute, a multiple of h (0.2h) or pixels (1.5px)")
+      ->capture_default_str();
 
   ExpmapArguments expmap_args;
   CLI::App* expmap = app.add_subcommand("expmap", "Exponential map: local polar coordinates around a seed, as an OBJ with vt");
@@ -408,6 +569,53 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"png1", "straightest"}));
   expmap->add_option("--out", expmap_args.out, "Output OBJ: the mesh with vt = polar coordinates mapped to the plane")->required();
 
+  RenderArguments render_args;
+  CLI::App* render = app.add_subcommand("render", "Picture of the mesh with traced paths on it, as PNG");
+  render_args.mesh.add_to(*render);
+  render->add_option("--paths", render_args.paths, "JSON paths file from geotrace trace (repeatable)");
+  render->add_option("--out", render_args.out, "Output image (.png)")->required();
+  render->add_option("--width", render_args.width, "Image width in pixels")->capture_default_str();
+  render->add_option("--height", render_args.height, "Image height in pixels")->capture_default_str();
+  CLI::Option* eye = render->add_option("--eye", render_args.eye, "Camera position X,Y,Z (default: automatic)");
+  CLI::Option* target = render->add_option("--target", render_args.target, "Point looked at X,Y,Z (default: the mesh's centre)");
+  render->add_option("--view", render_args.view, "Automatic camera looking from direction X,Y,Z (default: a 3/4 view)")
+      ->excludes(eye);
+  render->add_option("--camera", render_args.camera, "auto: frame the whole mesh in a 3/4 view")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto"}))
+      ->excludes(eye)
+      ->excludes(target);
+  render->add_option("--up", render_args.up, "Up direction X,Y,Z")->capture_default_str();
+  render->add_option("--fov", render_args.fov, "Vertical field of view in degrees")->capture_default_str();
+  render->add_flag("--wireframe", render_args.wireframe, "Draw the mesh edges");
+  render->add_option("--samples", render_args.samples, "Samples per pixel, a square number (k x k grid)")
+      ->capture_default_str();
+  render->add_option("--threads", render_args.threads, "Threads (default: all cores)")->check(CLI::Range(1, 65536));
+  render->add_option("--color-by", render_args.color_by,
+                     "Path colours: a hue per direction or seed, or one per file (default: file with several --paths)")
+      ->check(CLI::IsMember({"direction", "seed", "file"}));
+  render->add_option("--tube-radius", render_args.tube_radius,
+                     "Path radius: absolute, a multiple of h (0.2h) or pixels (1.5px, the default); once or per file");
+  render->add_option("--path-color", render_args.path_color,
+                     "Colour RRGGBB of all paths, or auto (by --color-by); once or per file");
+  render->add_option("--path-style", render_args.path_style, "solid or dashed; once or per file")
+      ->check(CLI::IsMember({"solid", "dashed"}));
+  render->add_option("--background", render_args.background, "Background colour RRGGBB")->capture_default_str();
+  render->add_option("--mesh-color", render_args.mesh_color, "Mesh colour RRGGBB")->capture_default_str();
+  CLI::Option* checkerboard = render->add_option(
+      "--checkerboard", render_args.checkerboard, "Colour the mesh with checks in the exponential map around this seed");
+  render->add_option("--radius", render_args.radius, "--checkerboard: geodesic radius of the map")->needs(checkerboard);
+  checkerboard->needs(render->get_option("--radius"));
+  render->add_option("--checker-size", render_args.checker_size, "--checkerboard: side of a check (default: radius / 8)")
+      ->needs(checkerboard);
+  render->add_option("--checker-directions", render_args.checker_directions, "--checkerboard: radial geodesics")
+      ->capture_default_str()
+      ->check(CLI::Range(3, 1000000))
+      ->needs(checkerboard);
+  render->add_option("--checker-step", render_args.checker_step, "--checkerboard: step, a multiple of h or absolute")
+      ->capture_default_str()
+      ->needs(checkerboard);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -415,8 +623,23 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    // CLI11 reports an unknown command as a missing one: name it.
+    if (argc > 1 && argv[1][0] != '-') {
+      std::string names;
+      bool known = false;
+      for (const CLI::App* sub : std::as_const(app).get_subcommands([](const CLI::App*) { return true; })) {
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+        known |= sub->get_name() == argv[1];
+      }
+      if (!known)
+        return report("usage error", "unknown command " + geotrace::quoted(argv[1]) + " (expected " + names + ")",
+                      exit_usage_error);
+    }
     return report("usage error", std::string(e.what()) + " (see geotrace --help)", exit_usage_error);
   }
+  if (render->parsed())
+    if (const std::string problem = render_args.usage_problem(); !problem.empty())
+      return report("usage error", problem + " (see geotrace render --help)", exit_usage_error);
 
   try {
     if (info->parsed()) {
@@ -432,6 +655,8 @@ int main(int argc, char** argv) {
       run_trace(trace_args);
     } else if (expmap->parsed()) {
       run_expmap(expmap_args);
+    } else if (render->parsed()) {
+      run_render(render_args);
     }
     std::cout.flush();
     if (!std::cout) return report("error", "cannot write to standard output", exit_input_error);

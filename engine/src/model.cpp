@@ -21,7 +21,7 @@ Model make_model(TriangleSoup soup, const LoadOptions& options) {
   model.report = std::move(built.report);
   model.file_has_normals = !soup.corner_normals.empty() &&
                            std::all_of(soup.corner_normals.begin(), soup.corner_normals.end(),
-                                       [](const Vec3& n) { return norm2(n) > 0.0; });
+                                       [](const Vec3& n) { return n != Vec3{}; });
   // The BVH needs only the mesh: build it while the normals and the surface are computed.
   tbb::task_group group;
   group.run([&] {

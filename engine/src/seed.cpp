@@ -1,5 +1,6 @@
 #include "geotrace/engine/seed.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <string_view>
@@ -13,7 +14,7 @@ namespace geotrace {
 namespace {
 
 [[noreturn]] void bad(const std::string& text, const std::string& why) {
-  throw InputError("seed '" + text + "': " + why);
+  throw InputError("seed " + quoted(text) + ": " + why);
 }
 
 std::vector<std::string_view> split(std::string_view s, char sep) {
@@ -129,9 +130,24 @@ SurfacePoint resolve_seed(const HalfedgeMesh& mesh, const Seed& seed) {
 
 SurfacePoint resolve_seed(const Model& model, const Seed& seed) {
   if (seed.kind != Seed::Kind::point) return resolve_seed(model.mesh, seed);
-  const auto hit = model.scene->closest_point({seed.values[0], seed.values[1], seed.values[2]});
+  const Vec3 p{seed.values[0], seed.values[1], seed.values[2]};
+  // Embree's float BVH answers only within its coordinate range.
+  if (std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) > 1e18)
+    bad(seed.text, "point out of range (coordinates beyond 1e18)");
+  const auto hit = model.scene->closest_point(p);
   if (!hit) bad(seed.text, "no closest point on the mesh");
   return SurfacePoint{Face{hit->face}, hit->bary};
+}
+
+void check_surface_point(const HalfedgeMesh& mesh, const SurfacePoint& p) {
+  if (!p.face.valid() || p.face.idx() >= mesh.face_count())
+    throw InputError("start face " + std::to_string(p.face.idx()) + " is not a face of the mesh (" +
+                     std::to_string(mesh.face_count()) + " faces)");
+  const auto& b = p.bary;
+  if (!std::all_of(b.begin(), b.end(), [](double x) { return std::isfinite(x); }))
+    throw InputError("start barycentrics must be finite");
+  if (std::min({b[0], b[1], b[2]}) < -1e-9) throw InputError("start barycentrics must not be negative");
+  if (std::abs(b[0] + b[1] + b[2] - 1.0) > 1e-9) throw InputError("start barycentrics must sum to 1");
 }
 
 }  // namespace geotrace

@@ -7,6 +7,8 @@
 #include <numbers>
 #include <string>
 
+#include "geotrace/engine/seed.h"
+#include "geotrace/engine/trace.h"
 #include "geotrace/mesh/errors.h"
 
 namespace geotrace {
@@ -313,16 +315,11 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction) {
 
 GeodesicPath trace_straightest(const Model& model, const SurfacePoint& start, const Vec3& direction,
                                const TraceOptions& options) {
-  if (!(options.length > 0.0) || !std::isfinite(options.length))
-    throw InputError("length must be a positive finite number, got " + std::to_string(options.length));
+  check_trace_options(model, Method::straightest, options);
+  check_surface_point(model.mesh, start);
   if (!is_finite(direction)) throw InputError("direction is not finite");
-  if (!start.face.valid() || start.face.idx() >= model.mesh.face_count())
-    throw InputError("start face " + std::to_string(start.face.idx()) + " is not a face of the mesh");
-  const auto& b = start.bary;
-  if (!std::all_of(b.begin(), b.end(), [](double x) { return std::isfinite(x) && x >= -1e-9; }) ||
-      std::abs(b[0] + b[1] + b[2] - 1.0) > 1e-9)
-    throw InputError("start barycentrics must be finite, not negative and sum to 1");
-  return Tracer(model, options).run({start.face, clamp_bary(b)}, direction);
+  if (!(norm(direction) > 0.0)) throw InputError("direction is zero");
+  return Tracer(model, options).run({start.face, clamp_bary(start.bary)}, direction);
 }
 
 }  // namespace geotrace

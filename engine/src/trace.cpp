@@ -2,14 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
+#include <cstdlib>
 #include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "geotrace/engine/seed.h"
 #include "geotrace/engine/straightest.h"
 #include "geotrace/mesh/errors.h"
+#include "geotrace/mesh/format.h"
 
 namespace geotrace {
 
@@ -109,16 +111,25 @@ class Png1Tracer {
   bool advance(SurfacePoint& at, const Bary& target, std::vector<SurfacePoint>* crossings) const;
 
   // The point of M for the M-hat point x-hat with unit normal n, which lies on the patch of
-  // `on_patch`: the foot along the normal (Embree rays both ways, accepting only faces of the
-  // patch face's one-ring, then a direct search of that one-ring), else the parametric point.
+  // `on_patch`: the foot along the normal in the patch's own face when it lies inside it (the
+  // seed paper's rule), else the nearest foot among the faces of that face's one-ring (Embree
+  // rays both ways, then a direct search of the one-ring), else the parametric point.
   SurfacePoint project(const SurfacePoint& on_patch, const Vec3& xhat, const Vec3& n) const;
 
   // Appends to the path the polyline on M from `from` (the last point so far) to `to`: straight
   // in the unfolded chain of faces `faces` (from.face ... to.face, consecutive faces sharing an
   // edge or a vertex), with a point at every edge crossed (clamped to a vertex where the line
   // leaves the chain) and at every vertex the chain passes through.
-  void connect(const SurfacePoint& from, const SurfacePoint& to, std::vector<Face>& faces,
-               const std::function<void(const SurfacePoint&, bool)>& push) const;
+  template <class Push>
+  void connect(const SurfacePoint& from, const SurfacePoint& to, std::vector<Face>& faces, Push&& push) const;
+
+  // The middle of a step that stays in one face, without a Newton solve: the cubic Hermite curve
+  // in the face's chart from the start (chart velocity of t) to the end (chart velocity of the
+  // normal section's tangent there, b x N, which the end sample gives exactly), at half the arc
+  // length delta: O(delta^4) from the section's own midpoint, as accurate as RK4 needs. False
+  // (the caller solves the half step) when the step leaves the face or the middle would.
+  bool midpoint_in_face(const SurfacePoint& from, const SurfaceSample& start, const Vec3& t, const SurfacePoint& to,
+                        const SurfaceSample& end, const Vec3& b, double delta, SurfacePoint& middle) const;
 
   // Slides a point on an edge of its face along that edge into the plane (p - x).b = 0.
   void onto_plane_along_edge(SurfacePoint& at, const Vec3& x, const Vec3& b) const;
@@ -134,8 +145,14 @@ class Png1Tracer {
     return -dot(shape.normal_derivative(tp), tp) * n;
   }
 
+  // A face of an unfolded chain: its corners and their places in the plane.
+  struct Placed {
+    Vertex v[3];
+    double x[3], y[3];
+  };
   const Model& model_;
-  mutable std::vector<Face> fan_;  // scratch of connect()
+  mutable std::vector<Face> fan_, between_;  // scratch of connect()
+  mutable std::vector<Placed> placed_;
   const HalfedgeMesh& mesh_;
   const Png1Surface& surface_;
   TraceOptions options_;
@@ -144,12 +161,27 @@ class Png1Tracer {
 SurfacePoint Png1Tracer::project(const SurfacePoint& on_patch, const Vec3& xhat, const Vec3& n) const {
   if (options_.projection == Projection::parametric) return on_patch;
   const Face f = on_patch.face;
+  const double gap = norm(xhat - mesh_.position(on_patch));
+  const double reach = 4.0 * gap + 1e-9 * (norm(xhat) + 1.0);
+  // The seed paper's rule first: the foot along the normal in the patch's own face, when it
+  // falls inside that face (almost every step).
+  {
+    const auto& c = mesh_.corners(f);
+    const Vec3 a = mesh_.position(c[0]), ng = mesh_.face_normal(f);
+    const double denom = dot(n, ng);
+    if (std::abs(denom) > 0.5) {
+      const double t = dot(a - xhat, ng) / denom;
+      Bary l = barycentric(xhat + t * n, a, mesh_.position(c[1]), mesh_.position(c[2]));
+      if (std::abs(t) <= reach && std::min({l[0], l[1], l[2]}) >= 0.0) {
+        clamp_to_face(l);
+        return SurfacePoint{f, l};
+      }
+    }
+  }
   auto in_one_ring = [&](Face g) {
     Vertex common[3];
     return shared_vertices(mesh_, f, g, common) > 0;
   };
-  const double gap = norm(xhat - mesh_.position(on_patch));
-  const double reach = 4.0 * gap + 1e-9 * (norm(xhat) + 1.0);
   std::optional<SurfacePoint> best;
   double best_t = 1e300;
   if (model_.scene) {
@@ -183,8 +215,8 @@ SurfacePoint Png1Tracer::project(const SurfacePoint& on_patch, const Vec3& xhat,
   return *best;
 }
 
-void Png1Tracer::connect(const SurfacePoint& from, const SurfacePoint& to, std::vector<Face>& faces,
-                         const std::function<void(const SurfacePoint&, bool)>& push) const {
+template <class Push>
+void Png1Tracer::connect(const SurfacePoint& from, const SurfacePoint& to, std::vector<Face>& faces, Push&& push) const {
   // Make the chain run from from.face to to.face.
   const auto first = std::find(faces.rbegin(), faces.rend(), from.face);
   if (first != faces.rend())
@@ -212,22 +244,18 @@ void Png1Tracer::connect(const SurfacePoint& from, const SurfacePoint& to, std::
     const bool closed = !mesh_.is_boundary(common[0]);
     const std::size_t forward = (i1 + n - i0) % n, backward = (i0 + n - i1) % n;
     const bool go_forward = closed ? forward <= backward : i1 > i0;
-    std::vector<Face> between;
+    between_.clear();
     for (std::size_t k = 1; k < (go_forward ? forward : backward); ++k)
-      between.push_back(fan_[go_forward ? (i0 + k) % n : (i0 + n - k) % n]);
-    faces.insert(faces.begin() + std::ptrdiff_t(j + 1), between.begin(), between.end());
-    j += between.size();
+      between_.push_back(fan_[go_forward ? (i0 + k) % n : (i0 + n - k) % n]);
+    faces.insert(faces.begin() + std::ptrdiff_t(j + 1), between_.begin(), between_.end());
+    j += between_.size();
   }
 
   // Sub-chains joined through shared edges, split where consecutive faces still share only a
   // vertex (the walk then passes through that vertex).
   SurfacePoint start = from;
   std::size_t begin = 0;
-  struct Placed {
-    Vertex v[3];
-    double x[3], y[3];
-  };
-  std::vector<Placed> placed;
+  std::vector<Placed>& placed = placed_;
   for (std::size_t end = 0; end < faces.size(); ++end) {
     Vertex common[3];
     const bool chain_ends = end + 1 == faces.size();
@@ -322,6 +350,21 @@ void Png1Tracer::connect(const SurfacePoint& from, const SurfacePoint& to, std::
     begin = end + 1;
   }
   push(to, false);
+}
+
+bool Png1Tracer::midpoint_in_face(const SurfacePoint& from, const SurfaceSample& start, const Vec3& t,
+                                  const SurfacePoint& to, const SurfaceSample& end, const Vec3& b, double delta,
+                                  SurfacePoint& middle) const {
+  if (to.face != from.face) return false;
+  Vec3 t1 = cross(b, end.normal);
+  if (dot(t1, end.position - start.position) < 0.0) t1 = -t1;
+  const Bary c0 = chart_displacement(start, t), c1 = chart_displacement(end, normalize(t1));
+  middle.face = from.face;
+  for (int k = 0; k < 3; ++k) {
+    middle.bary[k] = 0.5 * (from.bary[k] + to.bary[k]) + (delta / 8.0) * (c0[k] - c1[k]);
+    if (!(middle.bary[k] >= 0.0)) return false;
+  }
+  return true;
 }
 
 void Png1Tracer::onto_plane_along_edge(SurfacePoint& at, const Vec3& x, const Vec3& b) const {
@@ -454,8 +497,19 @@ Png1Tracer::Section Png1Tracer::section(SurfacePoint& at, const SurfaceSample& s
     if (stays) break;
   }
   int boundary_hits = 0;
+  // Newton's first iteration in a face evaluates the patch with its derivatives; later ones in
+  // the same face only its position, keeping that Jacobian (the chord method): the iterates move
+  // by ~1e-4 delta after the first, so the frozen Jacobian is off by that relative amount and
+  // each further iteration still gains four orders of magnitude, at a third of the cost.
+  SurfaceSample s;
+  Face jacobian_face;
   for (int iteration = 0; iteration < 100; ++iteration) {
-    const SurfaceSample s = surface_.eval(at);
+    if (at.face == jacobian_face) {
+      s.position = surface_.position(at.face, at.bary);
+    } else {
+      s = surface_.eval(at);
+      jacobian_face = at.face;
+    }
     const Vec3 r = s.position - x;
     const double f1 = dot(r, b), f2 = dot(r, r) - delta * delta;
     // Converged to round-off: coordinates of size |x| carry errors of ~1e-16 |x|.
@@ -520,6 +574,8 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
     const Vec3 on_surface = crossing || !surface_point ? surface_.position(p.face, p.bary) : *surface_point;
     path.points.push_back({p, flat, on_surface, crossing});
   };
+  // A point per step plus the edge crossings between (about one in three steps at h/16).
+  path.points.reserve(std::min<std::size_t>(max_steps, std::size_t(1.5 * std::ceil(total / delta0)) + 16));
   push(at, false);
   SurfacePoint foot = at;  // the last point on M
   std::vector<SurfacePoint> crossings;
@@ -563,16 +619,29 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
           delta = std::max(delta / 64.0, 0.9 * delta * tol / dn);
       }
     }
+    // The step ends at arc length delta along the normal section, whose curvature is |k_n| = |v1|:
+    // at chord delta (1 - k_n^2 delta^2 / 24), exact to O(delta^5) (a chord of delta would put
+    // every point a little ahead, k_n^2 delta^2 / 24 of the way, second order in delta).
+    const double bend2 = norm2(v1);
+    auto chord = [&](double arc) { return arc * (1.0 - std::min(bend2 * arc * arc / 24.0, 0.25)); };
     Section status = Section::failed;
-    SurfacePoint half, full;
+    SurfacePoint full, half;
+    Png1Surface::ShapeSample end, mid;
     for (int attempt = 0; attempt < 6; ++attempt, delta *= 0.5) {
       crossings.clear();
-      half = at;
       full = at;
-      const Section sh = straight ? Section::ok : section(half, shape.sample, x, t, b, v1, 0.5 * delta, nullptr);
-      status = section(full, shape.sample, x, t, b, v1, delta, &crossings);
-      if (status == Section::ok && sh == Section::ok) break;
+      status = section(full, shape.sample, x, t, b, v1, chord(delta), &crossings);
+      // A boundary point beyond the chord delta is not where the plane leaves the mesh (its curve
+      // passes chord delta first): the iteration went astray, retry like a failure.
+      if (status == Section::boundary && norm(surface_.position(full.face, full.bary) - x) > delta)
+        status = Section::failed;
       if (status == Section::boundary) break;
+      if (status != Section::ok) continue;
+      end = surface_.shape(full.face, full.bary);
+      if (straight || midpoint_in_face(at, shape.sample, t, full, end.sample, b, delta, half)) break;
+      half = at;
+      if (section(half, shape.sample, x, t, b, v1, chord(0.5 * delta), nullptr) == Section::ok) break;
+      status = Section::failed;
     }
     if (status == Section::failed) {
       path.termination = Termination::degenerate;
@@ -590,11 +659,10 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
       path.termination = Termination::boundary;
       return path;
     }
-    // RK4 on the tangent, stages at the points the plane reaches at delta / 2 and delta.
-    const Png1Surface::ShapeSample end = surface_.shape(full.face, full.bary);
+    // RK4 on the tangent, stages at the middle of the step and at its end.
     Vec3 t_next = t;
     if (!straight) {
-      const Png1Surface::ShapeSample mid = surface_.shape(half.face, half.bary);
+      mid = surface_.shape(half.face, half.bary);
       const Vec3 v2 = rhs(mid, t + (0.5 * delta) * v1);
       const Vec3 v3 = rhs(mid, t + (0.5 * delta) * v2);
       const Vec3 v4 = rhs(end, t + delta * v3);
@@ -623,18 +691,25 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
   return path;
 }
 
-void check_options(const TraceOptions& options, Method method) {
-  if (!(options.length > 0.0) || !std::isfinite(options.length))
-    throw InputError("length must be a positive finite number, got " + std::to_string(options.length));
-  if (method == Method::png1 && (!(options.step > 0.0) || !std::isfinite(options.step)))
-    throw InputError("step must be a positive finite number, got " + std::to_string(options.step));
-}
-
 }  // namespace
 
+void check_trace_options(const Model& model, Method method, const TraceOptions& options) {
+  if (!(options.length > 0.0) || !std::isfinite(options.length))
+    throw InputError("length must be a positive finite number, got " + format_number(options.length));
+  if (method == Method::png1 && (!(options.step > 0.0) || !std::isfinite(options.step)))
+    throw InputError("step must be a positive finite number, got " + format_number(options.step));
+  const double unit = method == Method::png1 ? options.step : model.mean_edge_length;
+  if (options.max_steps == 0 && !(options.length <= max_requested_steps * unit))
+    throw InputError("length " + format_number(options.length) + " needs " + format_number(options.length / unit) +
+                     " steps of " + format_number(unit) + ", more than the " + format_number(max_requested_steps) +
+                     " a path may take");
+}
+
 GeodesicPath trace_png1(const Model& model, const SurfacePoint& start, const Vec3& direction, const TraceOptions& options) {
-  check_options(options, Method::png1);
+  check_trace_options(model, Method::png1, options);
+  check_surface_point(model.mesh, start);
   if (!is_finite(direction)) throw InputError("direction is not finite");
+  if (!(norm(direction) > 0.0)) throw InputError("direction is zero");
   const SurfaceSample s = model.surface.eval(start);
   const Vec3 t = tangential(direction, s.normal);
   if (!(norm(t) > 1e-9 * norm(direction))) throw InputError("direction is parallel to the surface normal at the seed");
@@ -644,13 +719,14 @@ GeodesicPath trace_png1(const Model& model, const SurfacePoint& start, const Vec
 GeodesicPath trace(const Model& model, Method method, const SurfacePoint& start, const Vec3& direction,
                    const TraceOptions& options) {
   if (method == Method::straightest) {
-    check_options(options, method);
+    check_trace_options(model, method, options);
     return trace_straightest(model, start, direction, options);
   }
   return trace_png1(model, start, direction, options);
 }
 
 Vec3 direction_at_angle(const Model& model, const SurfacePoint& start, double degrees) {
+  check_surface_point(model.mesh, start);
   const HalfedgeMesh& mesh = model.mesh;
   const SurfaceSample s = model.surface.eval(start);
   const auto& c = mesh.corners(start.face);

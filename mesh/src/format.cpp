@@ -4,6 +4,13 @@
 
 namespace geotrace {
 
+std::string format_number(double x) {
+  std::ostringstream s;
+  s.precision(9);
+  s << x;
+  return s.str();
+}
+
 std::string format_point(const Vec3& p) {
   std::ostringstream s;
   s.precision(9);

@@ -78,8 +78,9 @@ ObjScan scan_obj(const std::string& path, std::string_view text) {
 
 }  // namespace
 
-TriangleSoup read_obj(const std::string& path) {
-  const std::string text = detail::read_file_bytes(path);
+TriangleSoup read_obj(const std::string& path) { return parse_obj(detail::read_file_bytes(path), path); }
+
+TriangleSoup parse_obj(std::string_view text, const std::string& path) {
   if (detail::looks_binary(text)) throw InputError(path + ": not a text OBJ file (binary data)");
   const ObjScan scan = scan_obj(path, text);
 
@@ -87,7 +88,7 @@ TriangleSoup read_obj(const std::string& path) {
   config.triangulate = false;  // we fan-triangulate ourselves to keep polygon <-> triangle ids
   config.vertex_color = false;
   tinyobj::ObjReader reader;
-  if (!reader.ParseFromString(text, std::string(), config)) {
+  if (!reader.ParseFromString(std::string(text), std::string(), config)) {
     std::string message = reader.Error();
     message = message.substr(0, message.find('\n'));
     throw InputError(path + ": " + (message.empty() ? std::string("cannot parse OBJ") : message));

@@ -74,8 +74,9 @@ std::uint32_t parse_count(const std::string& path, std::uint64_t line, std::stri
 
 }  // namespace
 
-TriangleSoup read_off(const std::string& path) {
-  const std::string bytes = detail::read_file_bytes(path);
+TriangleSoup read_off(const std::string& path) { return parse_off(detail::read_file_bytes(path), path); }
+
+TriangleSoup parse_off(std::string_view bytes, const std::string& path) {
   OffLines lines(bytes);
   std::string_view line;
   if (!lines.next(line)) throw InputError(path + ": not an OFF file (only comments and blank lines)");

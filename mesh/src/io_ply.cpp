@@ -509,10 +509,11 @@ TriangleSoup build_soup(const std::string& path, Body&& body) {
 
 }  // namespace
 
-TriangleSoup read_ply(const std::string& path) {
-  const std::string bytes = detail::read_file_bytes(path);
+TriangleSoup read_ply(const std::string& path) { return parse_ply(detail::read_file_bytes(path), path); }
+
+TriangleSoup parse_ply(std::string_view bytes, const std::string& path) {
   const Header header = parse_header(path, bytes);
-  return build_soup(path, read_body(path, header, std::string_view(bytes).substr(header.body_offset)));
+  return build_soup(path, read_body(path, header, bytes.substr(header.body_offset)));
 }
 
 }  // namespace geotrace

@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "geotrace/mesh/errors.h"
 
@@ -48,9 +49,16 @@ std::vector<double> mixed_voronoi_corner_areas(const HalfedgeMesh& mesh) {
 
 namespace {
 
+// The direction of a file normal, whatever its length: |n|^2 of a finite normal may overflow
+// (1e200) or underflow (1e-200), so scale by its largest component first. Zero stays zero.
+Vec3 direction(const Vec3& n) {
+  const double m = std::max({std::abs(n.x), std::abs(n.y), std::abs(n.z)});
+  return m > 0.0 ? normalize(n / m) : Vec3{};
+}
+
 bool all_corners_have_normals(std::span<const Vec3> file_normals, std::size_t corners) {
   return file_normals.size() == corners &&
-         std::all_of(file_normals.begin(), file_normals.end(), [](const Vec3& n) { return norm2(n) > 0.0; });
+         std::all_of(file_normals.begin(), file_normals.end(), [](const Vec3& n) { return n != Vec3{}; });
 }
 
 // True if at every vertex all corners carry parallel file normals (either sign): true vertex
@@ -59,7 +67,7 @@ bool normals_are_per_vertex(const HalfedgeMesh& mesh, std::span<const Vec3> file
   for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
     Vec3 first;
     for (const Dart d : mesh.faces_around(Vertex{std::uint32_t(v)})) {
-      const Vec3 n = normalize(file_normals[3 * mesh.face(d.h).idx() + mesh.corner_index(d.h)]);
+      const Vec3 n = direction(file_normals[3 * mesh.face(d.h).idx() + mesh.corner_index(d.h)]);
       if (first == Vec3{})
         first = n;
       else if (norm(cross(first, n)) > 1e-6)
@@ -82,7 +90,7 @@ CornerNormals compute_corner_normals(const HalfedgeMesh& mesh, std::span<const V
   if (source == NormalSource::file && !all_corners_have_normals(file_normals, 3 * nf)) {
     if (file_normals.empty()) throw InputError(source_name + ": --normals file, but the file has no normals");
     for (std::size_t c = 0; c < 3 * nf; ++c)
-      if (!(c < file_normals.size() && norm2(file_normals[c]) > 0.0))
+      if (!(c < file_normals.size() && file_normals[c] != Vec3{}))
         throw InputError(source_name + ": --normals file, but face " + std::to_string(c / 3) + " corner " +
                          std::to_string(c % 3) + " (vertex " +
                          std::to_string(mesh.corners(Face(std::uint32_t(c / 3)))[c % 3].idx()) +
@@ -118,7 +126,7 @@ CornerNormals compute_corner_normals(const HalfedgeMesh& mesh, std::span<const V
         if (source == NormalSource::voronoi) {
           n = degenerate ? mesh.face_normal(f) : sigma * vertex_normal;
         } else {
-          n = normalize(file_normals[c]);
+          n = direction(file_normals[c]);
           // Orient like the fan (like the face itself where the fan gives no direction).
           const double agree = degenerate ? dot(n, mesh.face_normal(f)) : sigma * dot(n, reference);
           if (agree < 0.0) n = -n;

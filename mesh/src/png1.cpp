@@ -12,25 +12,6 @@ namespace geotrace {
 
 namespace {
 
-// Control point slots of the cubic: the corners, then t_ac "next to corner a toward corner c".
-enum : int { c300, c030, c003, c210, c120, c021, c012, c102, c201, c111 };
-constexpr int exponents[10][3] = {{3, 0, 0}, {0, 3, 0}, {0, 0, 3}, {2, 1, 0}, {1, 2, 0},
-                                  {0, 2, 1}, {0, 1, 2}, {1, 0, 2}, {2, 0, 1}, {1, 1, 1}};
-constexpr double multinomial[10] = {1, 1, 1, 3, 3, 3, 3, 3, 3, 6};
-// tangent_slot[a][c]: the slot of the tangent point next to corner a toward corner c.
-constexpr int tangent_slot[3][3] = {{-1, c210, c201}, {c120, -1, c021}, {c102, c012, -1}};
-
-double omega(double s) noexcept { return s * s / ((1 - s) * (1 - s) + s * s); }
-double omega_prime(double s) noexcept {
-  const double d = (1 - s) * (1 - s) + s * s;
-  return 2 * s * (1 - s) / (d * d);
-}
-// d/ds of 2 s (1 - s) / d^2 with d = (1 - s)^2 + s^2, d' = 4 s - 2.
-double omega_second(double s) noexcept {
-  const double d = (1 - s) * (1 - s) + s * s;
-  return (2 - 4 * s) / (d * d) - 4 * s * (1 - s) * (4 * s - 2) / (d * d * d);
-}
-
 // PN tangent point: P_a plus a third of the edge projected into the tangent plane of N_a.
 Vec3 pn_tangent(const Vec3& pa, const Vec3& pb, const Vec3& na) { return (2.0 * pa + pb - dot(pb - pa, na) * na) / 3.0; }
 
@@ -55,6 +36,8 @@ bool parallel(const Vec3& a, const Vec3& b) { return norm(cross(a, b)) <= 1e-12;
 }  // namespace
 
 Png1Surface::Patch* Png1Surface::allocate_patches(std::size_t n) {
+  // (Transparent huge pages, asked for with madvise, made a million-face build 3x slower here:
+  // the kernel compacts memory on the faults.)
   return static_cast<Patch*>(::operator new[](std::max<std::size_t>(n, 1) * sizeof(Patch), std::align_val_t(alignof(Patch))));
 }
 
@@ -184,230 +167,226 @@ Png1Surface::Png1Surface(const HalfedgeMesh& mesh, const CornerNormals& normals,
 
 namespace {
 
-// The interior point's blend for edge (a, b, c): W = l_a l_b / sigma and I = (p A1 + q B1) / h
-// with p = (1 - l_b) l_a, q = (1 - l_a) l_b, h = l_a + l_b - 2 l_a l_b, and their first partials
-// in (l0, l1, l2) (p, q and h do not depend on l_c).
-struct EdgeBlend {
-  double W, p, q, h;
-  double dW[3], dp[3] = {}, dq[3] = {}, dh[3] = {};
-  EdgeBlend(const double l[3], int a, int b, int c, double sigma)
-      : W(l[a] * l[b] / sigma), p((1 - l[b]) * l[a]), q((1 - l[a]) * l[b]), h(l[a] + l[b] - 2 * l[a] * l[b]) {
-    const double s2 = sigma * sigma;
-    dW[a] = l[b] * l[b] * l[c] / s2;
-    dW[b] = l[a] * l[a] * l[c] / s2;
-    dW[c] = -l[a] * l[b] * (l[a] + l[b]) / s2;
-    dp[a] = 1 - l[b];
-    dp[b] = -l[a];
-    dq[a] = -l[b];
-    dq[b] = 1 - l[a];
-    dh[a] = 1 - 2 * l[b];
-    dh[b] = 1 - 2 * l[a];
-  }
+// The patch at one point with its partial derivatives in the barycentrics (l0, l1, l2), up to
+// `order`: S, dS/dl_m (d[m]) and d2S/dl_m dl_n (dd[m][n], symmetric).
+//
+// S = sum_I B_I(l) c_I(l), B_I the cubic Bernstein polynomials; the corners are fixed, each
+// tangent point c_T = X + omega(l_v) (Y - X) moves with one coordinate l_v, and the interior point
+// is the blend b111 = sum over edges of W I. The product rule then splits every partial into the
+// polynomial's (fixed control points: sums of the quadratic / linear Bernstein polynomials times
+// control points, as in de Casteljau) and the moving points' (their partials times B_I and its
+// partials). Written out per term so that the compiler keeps everything in registers.
+//
+// V is Vec3 for the patch itself, or double for one component of it: the same formulas applied
+// to the control points' components along a fixed vector (shape() takes the second partials'
+// normal components that way, a third of the work of the full vectors).
+// Barycentrics by value: the partials are written through pointers that could otherwise alias them.
+using Bary = std::array<double, 3>;
+
+template <class V>
+struct Jet {
+  V S{}, d[3]{}, dd[3][3]{};
 };
 
-// The ten control points at l and, when `partials` is set, their partial derivatives in l0, l1, l2.
-template <bool with_partials>
-void control_points(const std::array<Vec3, 3>& corner, const std::array<std::array<Vec3, 3>, 3>& A,
-                    const std::array<std::array<Vec3, 3>, 3>& B, const double l[3], Vec3 cp[10], Vec3 dcp[10][3]) {
-  for (int i = 0; i < 3; ++i) cp[i] = corner[i];
-  Vec3 b111{};
-  Vec3 db111[3] = {};
-  const double sigma = l[0] * l[1] + l[1] * l[2] + l[2] * l[0];
-  for (int k = 0; k < 3; ++k) {
-    const int a = k, b = (k + 1) % 3, c = (k + 2) % 3;
-    const double wa = omega(l[b]), wb = omega(l[a]);
-    cp[tangent_slot[a][c]] = (1 - wa) * A[k][0] + wa * B[k][0];
-    cp[tangent_slot[b][c]] = (1 - wb) * B[k][2] + wb * A[k][2];
-    if constexpr (with_partials) {
-      for (int m = 0; m < 3; ++m) dcp[tangent_slot[a][c]][m] = dcp[tangent_slot[b][c]][m] = Vec3{};
-      dcp[tangent_slot[a][c]][b] = omega_prime(l[b]) * (B[k][0] - A[k][0]);
-      dcp[tangent_slot[b][c]][a] = omega_prime(l[a]) * (A[k][2] - B[k][2]);
+// The patch's control data (corners and the per-edge sub-patch rows), as vectors or components.
+template <class V>
+struct PatchData {
+  std::array<V, 3> corner;
+  std::array<std::array<V, 3>, 3> a, b;
+};
+
+struct Omega {
+  double w, w1, w2;  // omega(s) and its first two derivatives
+};
+template <int order>
+Omega omega_jet(double s) noexcept {
+  const double r = 1 - s, inv = 1.0 / (r * r + s * s);
+  Omega o{s * s * inv, 0.0, 0.0};  // omega(s) = s^2 / ((1 - s)^2 + s^2)
+  if constexpr (order >= 1) o.w1 = 2 * s * r * inv * inv;
+  if constexpr (order >= 2) o.w2 = (2 - 4 * s) * inv * inv - 4 * s * r * (4 * s - 2) * inv * inv * inv;
+  return o;
+}
+
+// One edge's share W I of the interior point, edge (a, b) opposite corner c, and its partials.
+// W = l_a l_b / sigma, I = (p A1 + q B1) / h, p = (1 - l_b) l_a, q = (1 - l_a) l_b,
+// h = l_a + l_b - 2 l_a l_b; W is 0/0 only at the corners and 1/h is singular only at corner c,
+// where W = 0: there the term (weighted by 6 l0 l1 l2, which vanishes with its first partials) is
+// left out.
+template <int order, int a, int b, int c, class V>
+void add_interior_term(const V& A1, const V& B1, const Bary l, double sigma, V& value, V d[3],
+                       V dd[3][3]) noexcept {
+  const double h = l[a] + l[b] - 2 * l[a] * l[b];
+  if (!(std::abs(sigma) > 1e-300) || !(std::abs(h) > 1e-300)) return;
+  const double inv_sigma = 1.0 / sigma, inv_h = 1.0 / h;
+  const double W = l[a] * l[b] * inv_sigma;
+  const double p = (1 - l[b]) * l[a], q = (1 - l[a]) * l[b];
+  const V I = (p * A1 + q * B1) * inv_h;
+  value += W * I;
+  if constexpr (order >= 1) {
+    const double s2 = inv_sigma * inv_sigma;
+    double dW[3];
+    dW[a] = l[b] * l[b] * l[c] * s2;
+    dW[b] = l[a] * l[a] * l[c] * s2;
+    dW[c] = -l[a] * l[b] * (l[a] + l[b]) * s2;
+    // dI along l_a and l_b (I does not depend on l_c).
+    const V dIa = ((1 - l[b]) * A1 - l[b] * B1 - (1 - 2 * l[b]) * I) * inv_h;
+    const V dIb = (-l[a] * A1 + (1 - l[a]) * B1 - (1 - 2 * l[a]) * I) * inv_h;
+    d[a] += dW[a] * I + W * dIa;
+    d[b] += dW[b] * I + W * dIb;
+    d[c] += dW[c] * I;
+    if constexpr (order >= 2) {
+      const double s3 = s2 * inv_sigma;
+      const double ds[3] = {l[1] + l[2], l[0] + l[2], l[0] + l[1]};  // d sigma / d l_m
+      double ddW[3][3];
+      ddW[a][a] = -2 * l[b] * l[b] * l[c] * ds[a] * s3;
+      ddW[b][b] = -2 * l[a] * l[a] * l[c] * ds[b] * s3;
+      ddW[c][c] = 2 * l[a] * l[b] * (l[a] + l[b]) * ds[c] * s3;
+      ddW[a][b] = 2 * l[b] * l[c] * s2 - 2 * l[b] * l[b] * l[c] * ds[b] * s3;
+      ddW[a][c] = l[b] * l[b] * s2 - 2 * l[b] * l[b] * l[c] * ds[c] * s3;
+      ddW[b][c] = l[a] * l[a] * s2 - 2 * l[a] * l[a] * l[c] * ds[c] * s3;
+      // Second partials of I: h_aa = h_bb = 0, p_ab = q_ab = -1, h_ab = -2; dh_a = 1 - 2 l_b, dh_b = 1 - 2 l_a.
+      const double ha = 1 - 2 * l[b], hb = 1 - 2 * l[a];
+      const V ddIaa = (-2 * ha) * dIa * inv_h;
+      const V ddIbb = (-2 * hb) * dIb * inv_h;
+      const V ddIab = (-1.0 * A1 - B1 - ha * dIb - hb * dIa + 2.0 * I) * inv_h;
+      constexpr int ab0 = std::min(a, b), ab1 = std::max(a, b), ac0 = std::min(a, c), ac1 = std::max(a, c);
+      constexpr int bc0 = std::min(b, c), bc1 = std::max(b, c);
+      dd[a][a] += ddW[a][a] * I + 2 * dW[a] * dIa + W * ddIaa;
+      dd[b][b] += ddW[b][b] * I + 2 * dW[b] * dIb + W * ddIbb;
+      dd[c][c] += ddW[c][c] * I;
+      dd[ab0][ab1] += ddW[a][b] * I + dW[a] * dIb + dW[b] * dIa + W * ddIab;
+      dd[ac0][ac1] += ddW[a][c] * I + dW[c] * dIa;
+      dd[bc0][bc1] += ddW[b][c] * I + dW[c] * dIb;
     }
-    // Interior point: sum over edges of W * I, W = l_a l_b / sigma, I = (p A1 + q B1) / h.
-    // W is 0/0 only at the corners and 1/h is singular only at corner c, where W = 0; there the
-    // term (weighted by 6 l0 l1 l2, which vanishes with its first partials) is left out.
-    const double h = l[a] + l[b] - 2 * l[a] * l[b];
-    if (!(std::abs(sigma) > 1e-300) || !(std::abs(h) > 1e-300)) continue;
-    const EdgeBlend e(l, a, b, c, sigma);
-    const Vec3 I = (e.p * A[k][1] + e.q * B[k][1]) / h;
-    b111 += e.W * I;
-    if constexpr (with_partials) {
-      for (int m = 0; m < 3; ++m) {
-        const Vec3 dI = (e.dp[m] * A[k][1] + e.dq[m] * B[k][1]) / h - (e.dh[m] / h) * I;
-        db111[m] += e.dW[m] * I + e.W * dI;
-      }
-    }
-  }
-  cp[c111] = b111;
-  if constexpr (with_partials) {
-    for (int i = 0; i < 3; ++i)
-      for (int m = 0; m < 3; ++m) dcp[i][m] = Vec3{};
-    for (int m = 0; m < 3; ++m) dcp[c111][m] = db111[m];
   }
 }
 
-// Second partials of the control points in (l0, l1, l2): each tangent point depends on one
-// coordinate (d2 along it in `tangent`, its index in `tangent_var`); the interior point on all.
-struct ControlSecond {
-  Vec3 tangent[10];
-  int tangent_var[10];
-  Vec3 interior[3][3];
-};
-
-void control_second(const std::array<std::array<Vec3, 3>, 3>& A, const std::array<std::array<Vec3, 3>, 3>& B,
-                    const double l[3], ControlSecond& out) {
-  for (int i = 0; i < 10; ++i) out.tangent_var[i] = -1;
-  for (int m = 0; m < 3; ++m)
-    for (int n = 0; n < 3; ++n) out.interior[m][n] = Vec3{};
-  const double sigma = l[0] * l[1] + l[1] * l[2] + l[2] * l[0];
-  for (int k = 0; k < 3; ++k) {
-    const int a = k, b = (k + 1) % 3, c = (k + 2) % 3;
-    out.tangent[tangent_slot[a][c]] = omega_second(l[b]) * (B[k][0] - A[k][0]);
-    out.tangent_var[tangent_slot[a][c]] = b;
-    out.tangent[tangent_slot[b][c]] = omega_second(l[a]) * (A[k][2] - B[k][2]);
-    out.tangent_var[tangent_slot[b][c]] = a;
-    const double h = l[a] + l[b] - 2 * l[a] * l[b];
-    if (!(std::abs(sigma) > 1e-300) || !(std::abs(h) > 1e-300)) continue;
-    const EdgeBlend e(l, a, b, c, sigma);
-    const double s2 = sigma * sigma, s3 = s2 * sigma;
-    const double ds[3] = {l[1] + l[2], l[0] + l[2], l[0] + l[1]};  // d sigma / d l_m
-    double ddW[3][3];
-    ddW[a][a] = -2 * l[b] * l[b] * l[c] * ds[a] / s3;
-    ddW[b][b] = -2 * l[a] * l[a] * l[c] * ds[b] / s3;
-    ddW[c][c] = 2 * l[a] * l[b] * (l[a] + l[b]) * ds[c] / s3;
-    ddW[a][b] = ddW[b][a] = 2 * l[b] * l[c] / s2 - 2 * l[b] * l[b] * l[c] * ds[b] / s3;
-    ddW[a][c] = ddW[c][a] = l[b] * l[b] / s2 - 2 * l[b] * l[b] * l[c] * ds[c] / s3;
-    ddW[b][c] = ddW[c][b] = l[a] * l[a] / s2 - 2 * l[a] * l[a] * l[c] * ds[c] / s3;
-    // Mixed second partials in (a, b) only: p_ab = q_ab = -1, h_ab = -2.
-    double ddp[3][3] = {}, ddq[3][3] = {}, ddh[3][3] = {};
-    ddp[a][b] = ddp[b][a] = -1;
-    ddq[a][b] = ddq[b][a] = -1;
-    ddh[a][b] = ddh[b][a] = -2;
-    const Vec3 I = (e.p * A[k][1] + e.q * B[k][1]) / h;
-    Vec3 dI[3];
-    for (int m = 0; m < 3; ++m) dI[m] = (e.dp[m] * A[k][1] + e.dq[m] * B[k][1] - e.dh[m] * I) / h;
-    for (int m = 0; m < 3; ++m)
-      for (int n = 0; n < 3; ++n) {
-        const Vec3 ddI =
-            (ddp[m][n] * A[k][1] + ddq[m][n] * B[k][1] - e.dh[m] * dI[n] - e.dh[n] * dI[m] - ddh[m][n] * I) / h;
-        out.interior[m][n] += ddW[m][n] * I + e.dW[m] * dI[n] + e.dW[n] * dI[m] + e.W * ddI;
-      }
+// The tangent point next to corner x toward corner y, c = X + omega(l_v) (Y - X), v the third
+// corner: its Bernstein weight 3 l_x^2 l_y does not depend on l_v.
+template <int order, int x, int y, int v, class V>
+void add_tangent_term(const V& X, const V& Y, const Bary l, V d[3], V dd[3][3], V& cp) noexcept {
+  const Omega o = omega_jet<order>(l[v]);
+  const V diff = Y - X;
+  cp = X + o.w * diff;
+  if constexpr (order >= 1) {
+    const V d1 = o.w1 * diff;
+    const double B = 3 * l[x] * l[x] * l[y];
+    d[v] += B * d1;
+    if constexpr (order >= 2) {
+      dd[v][v] += B * (o.w2 * diff);
+      dd[std::min(x, v)][std::max(x, v)] += (6 * l[x] * l[y]) * d1;
+      dd[std::min(y, v)][std::max(y, v)] += (3 * l[x] * l[x]) * d1;
+    }
   }
 }
 
-// l^e for e in 0..3 (ipow[i][e]).
-struct Powers {
-  double p[3][4];
-  explicit Powers(const double l[3]) {
-    for (int i = 0; i < 3; ++i) {
-      p[i][0] = 1.0;
-      p[i][1] = l[i];
-      p[i][2] = l[i] * l[i];
-      p[i][3] = p[i][2] * l[i];
+template <int order, class V>
+Jet<V> patch_jet(const std::array<V, 3>& corner, const std::array<std::array<V, 3>, 3>& A,
+                 const std::array<std::array<V, 3>, 3>& B, const Bary l) noexcept {
+  Jet<V> j;
+  // The control points at l: corners, tangent points (slot names cIJK: exponents of l0, l1, l2).
+  // Edge k = (a, b) opposite c: t_ac = A[k][0] -> B[k][0] with omega(l_b), t_bc = B[k][2] -> A[k][2]
+  // with omega(l_a).
+  V c210{}, c120{}, c021{}, c012{}, c102{}, c201{}, c111{};
+  add_tangent_term<order, 0, 2, 1>(A[0][0], B[0][0], l, j.d, j.dd, c201);  // edge 0: t_02
+  add_tangent_term<order, 1, 2, 0>(B[0][2], A[0][2], l, j.d, j.dd, c021);  //         t_12
+  add_tangent_term<order, 1, 0, 2>(A[1][0], B[1][0], l, j.d, j.dd, c120);  // edge 1: t_10
+  add_tangent_term<order, 2, 0, 1>(B[1][2], A[1][2], l, j.d, j.dd, c102);  //         t_20
+  add_tangent_term<order, 2, 1, 0>(A[2][0], B[2][0], l, j.d, j.dd, c012);  // edge 2: t_21
+  add_tangent_term<order, 0, 1, 2>(B[2][2], A[2][2], l, j.d, j.dd, c210);  //         t_01
+  // The interior point; its partials go straight into the surface's with weight B111 = 6 l0 l1 l2.
+  const double sigma = l[0] * l[1] + l[1] * l[2] + l[2] * l[0];
+  V db111[3]{}, ddb111[3][3]{};
+  add_interior_term<order, 0, 1, 2>(A[0][1], B[0][1], l, sigma, c111, db111, ddb111);
+  add_interior_term<order, 1, 2, 0>(A[1][1], B[1][1], l, sigma, c111, db111, ddb111);
+  add_interior_term<order, 2, 0, 1>(A[2][1], B[2][1], l, sigma, c111, db111, ddb111);
+  const V &c300 = corner[0], &c030 = corner[1], &c003 = corner[2];
+  const double a = l[0], b = l[1], c = l[2];
+  const double aa = a * a, bb = b * b, cc = c * c, ab = a * b, bc = b * c, ac = a * c;
+  j.S = (aa * a) * c300 + (bb * b) * c030 + (cc * c) * c003 +
+        3.0 * ((aa * b) * c210 + (ab * b) * c120 + (bb * c) * c021 + (b * cc) * c012 + (a * cc) * c102 +
+               (aa * c) * c201) +
+        (6.0 * ab * c) * c111;
+  if constexpr (order >= 1) {
+    const double B111 = 6 * ab * c;
+    j.d[0] += 3.0 * (aa * c300 + bb * c120 + cc * c102 + (2 * ab) * c210 + (2 * ac) * c201 + (2 * bc) * c111) +
+              B111 * db111[0];
+    j.d[1] += 3.0 * (aa * c210 + bb * c030 + cc * c012 + (2 * ab) * c120 + (2 * ac) * c111 + (2 * bc) * c021) +
+              B111 * db111[1];
+    j.d[2] += 3.0 * (aa * c201 + bb * c021 + cc * c003 + (2 * ab) * c111 + (2 * ac) * c102 + (2 * bc) * c012) +
+              B111 * db111[2];
+    if constexpr (order >= 2) {
+      const double dB111[3] = {6 * bc, 6 * ac, 6 * ab};
+      j.dd[0][0] += 6.0 * (a * c300 + b * c210 + c * c201);
+      j.dd[1][1] += 6.0 * (a * c120 + b * c030 + c * c021);
+      j.dd[2][2] += 6.0 * (a * c102 + b * c012 + c * c003);
+      j.dd[0][1] += 6.0 * (a * c210 + b * c120 + c * c111);
+      j.dd[0][2] += 6.0 * (a * c201 + b * c111 + c * c102);
+      j.dd[1][2] += 6.0 * (a * c111 + b * c021 + c * c012);
+      for (int m = 0; m < 3; ++m)
+        for (int n = m; n < 3; ++n) j.dd[m][n] += dB111[m] * db111[n] + dB111[n] * db111[m] + B111 * ddb111[m][n];
+      j.dd[1][0] = j.dd[0][1];
+      j.dd[2][0] = j.dd[0][2];
+      j.dd[2][1] = j.dd[1][2];
     }
   }
-  double monomial(const int e[3]) const { return p[0][e[0]] * p[1][e[1]] * p[2][e[2]]; }
-};
+  return j;
+}
 
 }  // namespace
 
 SurfaceSample Png1Surface::eval(Face f, const std::array<double, 3>& bary) const noexcept {
   const Patch& p = patches_[f.idx()];
-  const double l[3] = {bary[0], bary[1], bary[2]};
-  Vec3 cp[10], dcp[10][3];
-  control_points<true>(p.corner, p.a, p.b, l, cp, dcp);
-  const Powers pw(l);
-  Vec3 S, dS[3];
-  for (int i = 0; i < 10; ++i) {
-    const int* e = exponents[i];
-    const double basis = multinomial[i] * pw.monomial(e);
-    S += basis * cp[i];
-    for (int m = 0; m < 3; ++m) {
-      dS[m] += basis * dcp[i][m];
-      if (e[m] == 0) continue;
-      int em[3] = {e[0], e[1], e[2]};
-      --em[m];
-      dS[m] += (multinomial[i] * e[m] * pw.monomial(em)) * cp[i];
-    }
-  }
+  const Jet<Vec3> j = patch_jet<1>(p.corner, p.a, p.b, bary);
   SurfaceSample out;
-  out.position = S;
-  out.du = dS[1] - dS[0];
-  out.dv = dS[2] - dS[0];
+  out.position = j.S;
+  out.du = j.d[1] - j.d[0];
+  out.dv = j.d[2] - j.d[0];
   out.normal = p.orientation * normalize(cross(out.du, out.dv));
   return out;
 }
 
 Vec3 Png1Surface::position(Face f, const std::array<double, 3>& bary) const noexcept {
   const Patch& p = patches_[f.idx()];
-  const double l[3] = {bary[0], bary[1], bary[2]};
-  Vec3 cp[10];
-  control_points<false>(p.corner, p.a, p.b, l, cp, nullptr);
-  const Powers pw(l);
-  Vec3 S;
-  for (int i = 0; i < 10; ++i) S += (multinomial[i] * pw.monomial(exponents[i])) * cp[i];
-  return S;
+  return patch_jet<0>(p.corner, p.a, p.b, bary).S;
 }
 
 Png1Surface::ShapeSample Png1Surface::shape(Face f, const std::array<double, 3>& bary) const noexcept {
-  // Second partials S_mn = sum_I B_I,mn c_I + B_I,m c_I,n + B_I,n c_I,m + B_I c_I,mn, then the
-  // Weingarten-free derivative of the unit normal: with n = S_u x S_v, N = o n / |n|,
-  // N_u = o (n_u - N (N . n_u)) / |n|, n_u = S_uu x S_v + S_u x S_uv (likewise for v).
   const Patch& p = patches_[f.idx()];
-  const double l[3] = {bary[0], bary[1], bary[2]};
+  const Bary l = bary;
   // At a corner the interior point's limit depends on the direction of approach (the patch is
   // only C1 there): no second derivatives; difference the normal along rays into the face.
   if (!(std::abs(l[0] * l[1] + l[1] * l[2] + l[2] * l[0]) > 1e-300)) return shape_by_differences(f, bary);
-  Vec3 cp[10], dcp[10][3];
-  control_points<true>(p.corner, p.a, p.b, l, cp, dcp);
-  ControlSecond second;
-  control_second(p.a, p.b, l, second);
-  const Powers pw(l);
-  Vec3 S, dS[3], ddS[3][3];
-  for (int i = 0; i < 10; ++i) {
-    const int* e = exponents[i];
-    const double basis = multinomial[i] * pw.monomial(e);
-    S += basis * cp[i];
-    double db[3] = {0, 0, 0};
-    for (int m = 0; m < 3; ++m) {
-      if (e[m] == 0) continue;
-      int em[3] = {e[0], e[1], e[2]};
-      --em[m];
-      db[m] = multinomial[i] * e[m] * pw.monomial(em);
-    }
-    for (int m = 0; m < 3; ++m) {
-      dS[m] += db[m] * cp[i] + basis * dcp[i][m];
-      for (int n = m; n < 3; ++n) {
-        double ddb = 0.0;
-        int emn[3] = {e[0], e[1], e[2]};
-        if (--emn[m] >= 0 && --emn[n] >= 0) ddb = multinomial[i] * e[m] * (e[n] - (m == n ? 1 : 0)) * pw.monomial(emn);
-        Vec3 term = ddb * cp[i] + db[m] * dcp[i][n] + db[n] * dcp[i][m];
-        if (i == c111)
-          term += basis * second.interior[m][n];
-        else if (second.tangent_var[i] == m && m == n)
-          term += basis * second.tangent[i];
-        ddS[m][n] += term;
-      }
-    }
-  }
-  for (int m = 0; m < 3; ++m)
-    for (int n = 0; n < m; ++n) ddS[m][n] = ddS[n][m];
+  // The sample, then the second fundamental form II = N . S_ij from the second partials'
+  // normal components, and dN from Weingarten's equations: [N_u N_v] = -[S_u S_v] G^-1 II.
+  const Jet<Vec3> j = patch_jet<1>(p.corner, p.a, p.b, l);
   ShapeSample out;
   SurfaceSample& s = out.sample;
-  s.position = S;
-  s.du = dS[1] - dS[0];
-  s.dv = dS[2] - dS[0];
+  s.position = j.S;
+  s.du = j.d[1] - j.d[0];
+  s.dv = j.d[2] - j.d[0];
   const Vec3 n = cross(s.du, s.dv);
   const double len = norm(n);
   s.normal = p.orientation * (n / len);
-  const Vec3 suu = ddS[1][1] - 2.0 * ddS[0][1] + ddS[0][0];
-  const Vec3 svv = ddS[2][2] - 2.0 * ddS[0][2] + ddS[0][0];
-  const Vec3 suv = ddS[1][2] - ddS[0][1] - ddS[0][2] + ddS[0][0];
-  const Vec3 nu = cross(suu, s.dv) + cross(s.du, suv), nv = cross(suv, s.dv) + cross(s.du, svv);
-  const Vec3 unit = n / len;
-  out.normal_u = (p.orientation / len) * (nu - dot(unit, nu) * unit);
-  out.normal_v = (p.orientation / len) * (nv - dot(unit, nv) * unit);
-  if (!(len > 0.0) || !is_finite(out.normal_u) || !is_finite(out.normal_v)) out.normal_u = out.normal_v = Vec3{};
+  const Vec3& N = s.normal;
+  PatchData<double> along;
+  for (int i = 0; i < 3; ++i) {
+    along.corner[i] = dot(p.corner[i], N);
+    for (int k = 0; k < 3; ++k) along.a[i][k] = dot(p.a[i][k], N), along.b[i][k] = dot(p.b[i][k], N);
+  }
+  const Jet<double> jn = patch_jet<2>(along.corner, along.a, along.b, l);
+  const double L = jn.dd[1][1] - 2.0 * jn.dd[0][1] + jn.dd[0][0];
+  const double Nn = jn.dd[2][2] - 2.0 * jn.dd[0][2] + jn.dd[0][0];
+  const double M = jn.dd[1][2] - jn.dd[0][1] - jn.dd[0][2] + jn.dd[0][0];
+  const double g11 = dot(s.du, s.du), g12 = dot(s.du, s.dv), g22 = dot(s.dv, s.dv);
+  const double det = g11 * g22 - g12 * g12;
+  // G^-1 II column by column: the chart coordinates of -N_u and -N_v.
+  const double w11 = (g22 * L - g12 * M) / det, w21 = (g11 * M - g12 * L) / det;
+  const double w12 = (g22 * M - g12 * Nn) / det, w22 = (g11 * Nn - g12 * M) / det;
+  out.normal_u = -(w11 * s.du + w21 * s.dv);
+  out.normal_v = -(w12 * s.du + w22 * s.dv);
+  if (!(len > 0.0) || !(det > 0.0) || !is_finite(out.normal_u) || !is_finite(out.normal_v))
+    out.normal_u = out.normal_v = Vec3{};
   return out;
 }
 

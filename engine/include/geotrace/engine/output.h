@@ -58,8 +58,9 @@ class SummaryWriter {
 void write_paths(std::ostream& out, OutputFormat format, const OutputInfo& info, const std::vector<TracedPath>& paths);
 
 // Writes a file through `write` into a temporary file beside it, renamed over `path` only when
-// everything was written: a failure never leaves a half-written file. Throws InputError naming
-// the path when it cannot be written.
+// everything was written: a failure never leaves a half-written file. A symbolic link is followed
+// (the file it names is replaced, the link stays); a device, FIFO or socket (/dev/stdout) is
+// written in place. Throws InputError naming the path when it cannot be written.
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
 
 }  // namespace geotrace

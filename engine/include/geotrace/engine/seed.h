@@ -33,4 +33,9 @@ SurfacePoint resolve_seed(const HalfedgeMesh& mesh, const Seed& seed);
 // The same for every kind of seed: point seeds land on the closest point of the model's mesh.
 SurfacePoint resolve_seed(const Model& model, const Seed& seed);
 
+// Throws InputError unless `p` is a point of the mesh: a face of it, barycentrics finite,
+// >= -1e-9 and summing to 1 within 1e-9 (the checks resolve_seed applies to face seeds). The
+// tracers call it on their start points.
+void check_surface_point(const HalfedgeMesh& mesh, const SurfacePoint& p);
+
 }  // namespace geotrace

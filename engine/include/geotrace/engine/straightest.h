@@ -35,8 +35,10 @@ namespace geotrace {
 // or with Termination::degenerate when no exit from a face can be found. steps counts the
 // segments (faces crossed), length_mesh = length_surface the polyline's length.
 //
-// Throws InputError if the start face or barycentrics are invalid, the length is not positive
-// and finite, or the direction is not finite or has no component in the tangent plane.
+// Throws InputError if the start is not a point of the mesh (check_surface_point), the options
+// are rejected by check_trace_options (length not positive and finite, or more than
+// max_requested_steps mean edge lengths under the default guard), or the direction is zero, not
+// finite or has no component in the tangent plane.
 GeodesicPath trace_straightest(const Model& model, const SurfacePoint& start, const Vec3& direction,
                                const TraceOptions& options);
 

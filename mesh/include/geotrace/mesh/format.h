@@ -9,6 +9,8 @@
 
 namespace geotrace {
 
+// A number with 9 significant digits ("0.001", "1e+300", "nan").
+std::string format_number(double x);
 // "(x, y, z)" with 9 significant digits.
 std::string format_point(const Vec3& p);
 // "vertex 12 (x, y, z)".

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "geotrace/mesh/soup.h"
 
@@ -15,6 +16,12 @@ TriangleSoup read_obj(const std::string& path);
 TriangleSoup read_ply(const std::string& path);
 // Object File Format: OFF / NOFF / COFF / CNOFF headers, '#' comments, polygons.
 TriangleSoup read_off(const std::string& path);
+
+// The same readers over a file's contents already in memory (`bytes`); `source` stands for the
+// path in messages.
+TriangleSoup parse_obj(std::string_view bytes, const std::string& source);
+TriangleSoup parse_ply(std::string_view bytes, const std::string& source);
+TriangleSoup parse_off(std::string_view bytes, const std::string& source);
 
 // Picks the reader by file extension (.obj, .ply, .off; case-insensitive), validates the soup.
 TriangleSoup read_mesh(const std::string& path);

@@ -1,0 +1,300 @@
+#include "fuzz_entries.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "geotrace/accel/closest_point.h"
+#include "geotrace/geotrace.h"
+#include "geotrace/mesh/format.h"
+#include "geotrace/mesh/generators.h"
+#include "geotrace/mesh/io.h"
+#include "geotrace/mesh/stats.h"
+
+namespace geotrace::fuzz {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& what) { throw FuzzFailure(what); }
+
+bool valid_bary(const std::array<double, 3>& b) {
+  return std::min({b[0], b[1], b[2]}) >= -1e-9 && std::max({b[0], b[1], b[2]}) <= 1 + 1e-9 &&
+         std::abs(b[0] + b[1] + b[2] - 1) <= 1e-9;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Readers
+
+// What every reader's soup must satisfy, whether or not validate_soup accepts it.
+void check_soup(const TriangleSoup& soup) {
+  const std::size_t nt = soup.triangles.size();
+  if (soup.triangle_polygon.size() != nt) fail("triangle_polygon has a size other than the triangle count");
+  if (!soup.corner_normals.empty() && soup.corner_normals.size() != 3 * nt)
+    fail("corner_normals has a size other than 3 x the triangle count");
+  for (std::size_t t = 0; t < nt; ++t) {
+    if (soup.triangle_polygon[t] >= soup.polygon_line.size()) fail("triangle_polygon out of range");
+    if (t > 0 && soup.triangle_polygon[t] < soup.triangle_polygon[t - 1]) fail("triangle_polygon not in file order");
+    for (const std::uint32_t v : soup.triangles[t])
+      if (v >= soup.positions.size()) fail("the reader let through a vertex index out of range");
+  }
+}
+
+// A model that make_model accepted: everything later stages read must be well formed.
+void check_model(const Model& m, const TriangleSoup& soup) {
+  m.mesh.validate();
+  const std::size_t nf = m.mesh.face_count();
+  if (nf != soup.triangles.size()) fail("the mesh has a face count other than the soup's");
+  if (m.report.source_vertex.size() != m.mesh.vertex_count()) fail("source_vertex has the wrong size");
+  for (std::size_t f = 0; f < nf; ++f)
+    for (int i = 0; i < 3; ++i) {
+      const Vertex v = m.mesh.corners(Face{std::uint32_t(f)})[i];
+      if (m.report.source_vertex[v.idx()] != soup.triangles[f][i]) fail("a face lost its file corner order");
+    }
+  if (!std::isfinite(m.mean_edge_length) || !(m.mean_edge_length > 0.0)) fail("mean edge length not positive");
+  if (m.normals.normals.size() != 3 * nf) fail("corner normals have the wrong size");
+  for (const Vec3& n : m.normals.normals)
+    if (!is_finite(n) || std::abs(norm(n) - 1.0) > 1e-9) fail("a corner normal is not a finite unit vector");
+  if (m.surface.face_count() != nf) fail("the surface has a face count other than the mesh's");
+  static constexpr std::array<std::array<double, 3>, 4> probes{
+      {{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}, {1.0 / 3, 1.0 / 3, 1.0 / 3}}};
+  for (std::size_t f = 0; f < nf; ++f)
+    for (const auto& l : probes) {
+      const SurfaceSample s = m.surface.eval(Face{std::uint32_t(f)}, l);
+      const std::string at = "face " + std::to_string(f) + " at " + format_point({l[0], l[1], l[2]});
+      if (!is_finite(s.position) || !is_finite(s.du) || !is_finite(s.dv) || !is_finite(s.normal))
+        fail("the surface is not finite at " + at);
+      // Not at the corners yet: a folded corner whose two edges are both creases has both
+      // boundary tangents on one crease line, a cusp without a tangent plane (zero normal).
+      if (l[0] < 1.0 && l[1] < 1.0 && l[2] < 1.0 && std::abs(norm(s.normal) - 1.0) > 1e-9)
+        fail("the surface normal " + format_point(s.normal) + " is not a unit vector at " + at);
+    }
+}
+
+void read(TriangleSoup (*parse)(std::string_view, const std::string&), const char* source, Bytes bytes) {
+  TriangleSoup soup;
+  try {
+    soup = parse(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), source);
+  } catch (const Error&) {
+    return;
+  }
+  check_soup(soup);
+  for (const bool split : {false, true}) {
+    try {
+      check_model(make_model(soup, LoadOptions{.split_nonmanifold = split}), soup);
+      return;
+    } catch (const TopologyError&) {
+      continue;  // non-manifold: once more with split_nonmanifold (edges stay errors)
+    } catch (const Error&) {
+      return;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Tracing
+
+// Bytes consumed in order; zeros once they run out, so every input decodes.
+class Decoder {
+ public:
+  explicit Decoder(Bytes bytes) : bytes_(bytes) {}
+  std::uint8_t byte() { return pos_ < bytes_.size() ? bytes_[pos_++] : 0; }
+  int signed_byte() { return static_cast<std::int8_t>(byte()); }
+  std::uint32_t u16() {
+    const std::uint32_t low = byte();  // (operands of | are unsequenced: gcc and clang differ)
+    return low | std::uint32_t(byte()) << 8;
+  }
+
+ private:
+  Bytes bytes_;
+  std::size_t pos_ = 0;
+};
+
+// A small mesh from the bytes: a free soup on a coarse grid (so that coplanar, collinear and
+// coincident corners are common), or a generator mesh with perturbed vertices. Layout: the kind
+// (mod 7); for a soup the vertex count (3 + b mod 10), the triangle count (1 + b mod 16), a signed
+// byte triple per vertex (/ 16) and an index triple (mod the vertex count) per triangle; for a
+// generator its sizes (a byte each), the perturbation amplitude (mod 8, 0 first) and, unless 0, a
+// signed byte triple per vertex. Every byte is read in its own statement: the order in which
+// function arguments are evaluated differs between compilers.
+TriangleSoup decode_soup(Decoder& in) {
+  TriangleSoup soup;
+  const int kind = in.byte() % 7;
+  const int size1 = kind == 0 || kind == 1 || kind == 5 ? 0 : in.byte();
+  const int size2 = kind == 2 || kind == 4 || kind == 6 ? in.byte() : 0;
+  switch (kind) {
+    case 0: {
+      const std::size_t nv = 3 + in.byte() % 10, nt = 1 + in.byte() % 16;
+      for (std::size_t v = 0; v < nv; ++v) {
+        const double x = in.signed_byte() / 16.0, y = in.signed_byte() / 16.0, z = in.signed_byte() / 16.0;
+        soup.positions.push_back({x, y, z});
+      }
+      for (std::size_t t = 0; t < nt; ++t) {
+        const std::array<std::uint32_t, 3> tri{in.byte() % std::uint32_t(nv), in.byte() % std::uint32_t(nv),
+                                               in.byte() % std::uint32_t(nv)};
+        soup.add_polygon(tri, {}, 0);
+      }
+      return soup;
+    }
+    case 1: soup = make_icosphere(0); break;
+    case 2: soup = make_disc(1 + size1 % 2, 3 + size2 % 6); break;
+    case 3: soup = make_moebius(3 + size1 % 8, 0.3); break;
+    case 4: soup = make_torus(3 + size1 % 4, 3 + size2 % 4, 1.0, 0.4); break;
+    case 5: soup = make_rp2(); break;
+    default: soup = make_hyperboloid(1 + size1 % 3, 3 + size2 % 5, 1.0, 1.0); break;
+  }
+  static constexpr std::array<double, 8> amplitude{0.0, 0.3, 0.1, 0.03, 0.01, 1e-3, 1e-6, 1e-9};
+  const double a = amplitude[in.byte() % amplitude.size()];
+  if (a > 0.0)
+    for (Vec3& p : soup.positions) {
+      const double x = in.signed_byte(), y = in.signed_byte(), z = in.signed_byte();
+      p += (a / 128.0) * Vec3{x, y, z};
+    }
+  return soup;
+}
+
+// Every invariant a path keeps, whatever the mesh (tests/test_trace.cpp checks the same on real
+// meshes, and also that the polyline on M makes no detours; on meshes as coarse as these, M and
+// M-hat lie far apart and the feet on M legitimately wander): scale is the bounding-box diagonal,
+// h the mean edge length.
+void check_path(const Model& m, const GeodesicPath& path, const TraceOptions& options, double scale, double h) {
+  const double length = options.length;
+  const auto fail = [&](const std::string& what) {
+    geotrace::fuzz::fail(what + " (" + to_string(path.termination) + " after " + std::to_string(path.steps) +
+                         " steps, " + std::to_string(path.points.size()) + " points, length " + format_number(length) +
+                         ", step " + format_number(options.step) + ", h " + format_number(h) + ")");
+  };
+  switch (path.termination) {
+    case Termination::length:
+    case Termination::boundary:
+    case Termination::max_steps:
+    case Termination::degenerate: break;
+    default: fail("invalid termination");
+  }
+  if (path.points.empty()) fail("no points");
+  if (path.termination == Termination::degenerate && path.message.empty()) fail("degenerate without a message");
+  if (!std::isfinite(path.length_mesh) || !(path.length_mesh >= 0.0)) fail("mesh length not finite");
+  if (!(path.length_surface >= 0.0 && path.length_surface <= length * (1 + 1e-9)))
+    fail("surface length " + std::to_string(path.length_surface) + " beyond the requested length");
+  if (path.termination == Termination::length && !(std::abs(path.length_surface - length) <= 1e-9 * length))
+    fail("length termination short of the length");
+  for (std::size_t k = 0; k < path.points.size(); ++k) {
+    const PathPoint& q = path.points[k];
+    const std::string at = "point " + std::to_string(k) + ": ";
+    if (!q.point.face.valid() || q.point.face.idx() >= m.mesh.face_count()) fail(at + "face out of range");
+    if (!is_finite(q.xyz) || !is_finite(q.surface_xyz)) fail(at + "not finite");
+    if (!valid_bary(q.point.bary)) fail(at + "barycentrics out of range");
+    if (!(norm(q.xyz - m.mesh.position(q.point)) <= 1e-9 * scale))
+      fail(at + "xyz is not the point at its barycentrics");
+    if (k == 0) continue;
+    const auto& c = m.mesh.corners(q.point.face);
+    const auto on = closest_point_on_triangle(path.points[k - 1].xyz, m.mesh.position(c[0]), m.mesh.position(c[1]),
+                                              m.mesh.position(c[2]));
+    if (!(std::sqrt(on.distance2) <= 1e-9 * scale)) fail(at + "in no common face with the point before");
+  }
+  if (path.termination == Termination::boundary) {
+    // The last point is a boundary vertex or lies on a boundary edge (a zero barycentric opposite).
+    const PathPoint& q = path.points.back();
+    const auto& c = m.mesh.corners(q.point.face);
+    bool on_boundary = false;
+    for (int i = 0; i < 3; ++i)
+      if (q.point.bary[i] == 1.0 && m.mesh.is_boundary(c[i])) on_boundary = true;
+    for (int i = 0; i < 3; ++i) {
+      if (q.point.bary[i] > 1e-9) continue;
+      const Vertex a = c[(i + 1) % 3], b = c[(i + 2) % 3];
+      for (const Vertex from : {a, b})
+        for (const Dart d : m.mesh.outgoing(from))
+          if (m.mesh.tip(d.h) == (from == a ? b : a) && m.mesh.is_boundary(HalfedgeMesh::edge(d.h))) on_boundary = true;
+    }
+    if (!on_boundary) fail("boundary termination off the boundary");
+  }
+}
+
+}  // namespace
+
+void read_obj(Bytes bytes) { read(parse_obj, "fuzz.obj", bytes); }
+void read_ply(Bytes bytes) { read(parse_ply, "fuzz.ply", bytes); }
+void read_off(Bytes bytes) { read(parse_off, "fuzz.off", bytes); }
+
+// The bytes, in order (missing ones read as 0): flags (bit 0 straightest, 1 adaptive, 2 parametric
+// projection, 3 face-normal edge planes, 4 NormalSource::file, 5 normalize, 6 split_nonmanifold,
+// 7 plain PN); the mesh (decode_soup); the scale exponent (signed, mod 21); the normals (mod 3:
+// the generator's, none, or a signed byte triple per vertex); the seed face (16 bits, mod the
+// face count), its kind (mod 3: vertex, edge, interior) and corner (mod 3), then one byte (edge
+// parameter) or three (interior weights); the length (h (1 + b mod 64) / 8); the step (h 2^-(b
+// mod 6)); the direction (odd: an angle byte, b 360 / 256 degrees; even: a signed byte triple).
+void trace(Bytes bytes) {
+  Decoder in(bytes);
+  const std::uint8_t flags = in.byte();
+  TriangleSoup soup = decode_soup(in);
+  const double scale = std::ldexp(1.0, in.signed_byte() % 21);  // 2^-20 .. 2^20
+  for (Vec3& p : soup.positions) p *= scale;
+
+  // Vertex normals: the generator's exact ones, none (Voronoi) or from the bytes (zeros allowed).
+  std::vector<Vec3> normals;
+  const int normal_kind = in.byte() % 3;
+  if (normal_kind == 0 && !soup.corner_normals.empty()) {
+    normals.resize(soup.positions.size());
+    for (std::size_t t = 0; t < soup.triangles.size(); ++t)
+      for (int i = 0; i < 3; ++i) normals[soup.triangles[t][i]] = soup.corner_normals[3 * t + i];
+  } else if (normal_kind == 2) {
+    for (std::size_t v = 0; v < soup.positions.size(); ++v) {
+      const double x = in.signed_byte(), y = in.signed_byte(), z = in.signed_byte();
+      normals.push_back({x, y, z});
+    }
+  }
+  LoadOptions load;
+  load.normals = flags & 0x10 ? NormalSource::file : NormalSource::automatic;
+  load.normalize = flags & 0x20;
+  load.split_nonmanifold = flags & 0x40;
+  load.surface.kind = flags & 0x80 ? SurfaceKind::pn : SurfaceKind::png1;
+  load.surface.edge_normal = flags & 0x08 ? EdgeNormal::faces : EdgeNormal::corners;
+  Model model;
+  try {
+    model = model_from_arrays(soup.positions, soup.triangles, normals, load);
+  } catch (const Error&) {
+    return;
+  }
+  check_model(model, soup);
+
+  const std::size_t nf = model.mesh.face_count();
+  SurfacePoint seed{Face{in.u16() % std::uint32_t(nf)}, {0.0, 0.0, 0.0}};
+  const int seed_kind = in.byte() % 3;
+  const int corner = in.byte() % 3;
+  if (seed_kind == 0) {
+    seed.bary[corner] = 1.0;
+  } else if (seed_kind == 1) {
+    const double t = in.byte() / 255.0;
+    seed.bary[corner] = 1.0 - t;
+    seed.bary[(corner + 1) % 3] = t;
+  } else {
+    const double a = 1 + in.byte(), b = 1 + in.byte(), c = 1 + in.byte();
+    seed.bary = {a / (a + b + c), b / (a + b + c), 1.0 - a / (a + b + c) - b / (a + b + c)};
+  }
+
+  const MeshStats stats = compute_stats(model.mesh);
+  const double diagonal = norm(stats.bbox_max - stats.bbox_min), h = model.mean_edge_length;
+  const Method method = flags & 0x01 ? Method::straightest : Method::png1;
+  TraceOptions options;
+  options.length = h * (1 + in.byte() % 64) / 8.0;  // up to 8 h
+  options.step = std::ldexp(h, -(in.byte() % 6));   // h .. h / 32: at most 256 steps
+  options.adaptive = flags & 0x02;
+  options.projection = flags & 0x04 ? Projection::parametric : Projection::normal;
+  const std::uint8_t direction_kind = in.byte();
+  try {
+    Vec3 direction;
+    if (direction_kind & 1) {
+      direction = direction_at_angle(model, seed, in.byte() * (360.0 / 256.0));
+    } else {
+      const double x = in.signed_byte(), y = in.signed_byte(), z = in.signed_byte();
+      direction = Vec3{x, y, z};
+    }
+    check_path(model, geotrace::trace(model, method, seed, direction, options), options, diagonal, h);
+  } catch (const Error&) {
+    // A direction along the normal or not finite (direction_at_angle where the reference edge is
+    // normal to the surface) is an input error.
+  }
+}
+
+}  // namespace geotrace::fuzz
