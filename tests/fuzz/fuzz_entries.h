@@ -24,8 +24,8 @@ using Bytes = std::span<const std::uint8_t>;
 
 // The bytes as a file for one reader (parse_obj, parse_ply, parse_off). A soup must come with
 // consistent bookkeeping; a soup the reader accepts must then build a model (validated mesh,
-// unit normals, finite surface) or be rejected with a geotrace::Error. A non-manifold vertex is
-// then retried with split_nonmanifold.
+// unit corner normals, finite surface) or be rejected with a geotrace::Error. A non-manifold
+// vertex is then retried with split_nonmanifold.
 void read_obj(Bytes bytes);
 void read_ply(Bytes bytes);
 void read_off(Bytes bytes);
