@@ -4,8 +4,8 @@
 // JSON and exits 1 if any path failed a check.
 //
 //   bench_robust [--traces N] [--quick] [--threads T] [--max-steps N] [--max-faces N]
-//                [--rng-seed S] [--out FILE.json] [--shared DIR] [--mesh NAME]...
-//                [--method png1|straightest] [--allow KIND]...
+//                [--rng-seed S] [--steps LO,HI] [--out FILE.json] [--shared DIR]
+//                [--mesh NAME]... [--method png1|straightest] [--allow KIND]...
 //   bench_robust --mesh NAME --method M --trace I     one trace: its inputs, its checks and
 //                                                      the geotrace command that repeats it
 //
@@ -13,6 +13,7 @@
 // all cores, rng seed 1, no JSON (written again after every mesh, so a long run that is stopped
 // keeps what it finished). --quick (the ctest): 150 traces, max steps 1000, max faces 5000.
 // --allow KIND: failures of that kind are counted and printed but do not fail the run.
+// --steps LO,HI: the png1 step range in units of h (default 0.015625,2).
 //
 // Meshes: every .obj, .ply and .off of the shared folder (all loaded with split_nonmanifold,
 // which changes nothing on a manifold mesh and mends the teapot), then gen:moebius (48 x 2,
@@ -29,7 +30,7 @@
 //   direction  a uniform angle in [0, 360), through direction_at_angle and projected into
 //              M-hat's tangent plane, as `geotrace trace --angle` does;
 //   length     uniform in (0, 10 D], D the bounding-box diagonal;
-//   step       log-uniform in [h/64, 2h], h the mean edge length (png1 only);
+//   step       log-uniform in [h/64, 2h] (--steps), h the mean edge length (png1 only);
 //   options    png1 only: parametric projection with probability 1/4 (else the default normal
 //              projection), the adaptive step with probability 1/8.
 // Every trace runs with TraceOptions::max_steps = the cap (max steps for png1, max faces for
@@ -77,6 +78,12 @@
 //   length_short       Termination::length but length_surface short of the length
 //   length_mesh        length_mesh not the length of the polyline (1e-9 relative)
 //   detour             png1: the polyline on M longer than 1.2 length_surface + 2h
+//   bounce             png1: the M-hat curve going back and forth, three step chords in a row
+//                      (between consecutive non-crossing points) each turning back from the one
+//                      before by more than 120 degrees. One such turn can be right (a step over a
+//                      thin fin or a crease sharper than 60 degrees: fandisk.obj has them, and at
+//                      steps above h/4 they are common); a path that keeps turning back is stuck,
+//                      bouncing between two places while its length runs out.
 //   boundary_off       Termination::boundary but the last point neither on a boundary edge nor
 //                      a boundary vertex
 //   max_steps_count    Termination::max_steps but steps is not the cap
@@ -142,6 +149,7 @@ enum Kind : int {
   length_short,
   length_mesh,
   detour,
+  bounce,
   boundary_off,
   max_steps_count,
   kind_count
@@ -150,12 +158,13 @@ constexpr std::array<const char*, kind_count> kind_names{
     "exception",    "degenerate",      "bad_termination", "empty",          "non_finite",     "face_range",
     "bary_range",   "bary_sum",        "xyz_mismatch",    "repeated_point", "no_common_face", "faces_not_adjacent",
     "surface_off",  "foot_far",        "length_over",     "length_short",   "length_mesh",    "detour",
-    "boundary_off", "max_steps_count"};
+    "bounce",       "boundary_off",    "max_steps_count"};
 
 struct Config {
   std::size_t traces = 100000;
   std::size_t max_steps = 1000, max_faces = 20000;
   std::uint32_t allowed = 0;  // bit per Kind that does not fail the run
+  std::array<double, 2> step_range{1.0 / 64, 2.0};  // png1 steps, in units of h
   int threads = 0;
   std::uint64_t rng_seed = 1;
   bool quick = false;
@@ -196,7 +205,10 @@ std::string number(double x) {
   return s.str();
 }
 
-Input make_input(const MeshCase& m, std::uint64_t rng_seed, std::size_t index, std::size_t max_steps) {
+std::size_t cap(const Config& cfg, Method method) { return method == Method::png1 ? cfg.max_steps : cfg.max_faces; }
+
+Input make_input(const MeshCase& m, const Config& cfg, std::size_t index, Method method) {
+  const std::uint64_t rng_seed = cfg.rng_seed;
   std::seed_seq seq{std::uint32_t(rng_seed), std::uint32_t(rng_seed >> 32), std::uint32_t(index), std::uint32_t(index >> 32)};
   std::mt19937_64 rng(seq);
   const HalfedgeMesh& mesh = m.model.mesh;
@@ -229,10 +241,11 @@ Input make_input(const MeshCase& m, std::uint64_t rng_seed, std::size_t index, s
   const Vec3 d = direction_at_angle(m.model, in.start, in.angle);
   in.direction = normalize(d - dot(d, n) * n);
   in.options.length = 10.0 * m.diameter * (1.0 - unit(rng));
-  in.options.step = m.model.mean_edge_length * std::exp2(-6.0 + 7.0 * unit(rng));
+  const double lo = std::log2(cfg.step_range[0]), hi = std::log2(cfg.step_range[1]);
+  in.options.step = m.model.mean_edge_length * std::exp2(lo + (hi - lo) * unit(rng));
   in.options.projection = rng() % 4 == 0 ? Projection::parametric : Projection::normal;
   in.options.adaptive = rng() % 8 == 0;
-  in.options.max_steps = max_steps;
+  in.options.max_steps = cap(cfg, method);
   return in;
 }
 
@@ -401,6 +414,24 @@ Verdict check(const MeshCase& m, Method method, const Input& in, const GeodesicP
   if (method == Method::png1 && path.termination != Termination::degenerate &&
       !(path.length_mesh <= 1.2 * path.length_surface + 2.0 * h))
     v.fail(detour, number(path.length_mesh) + " on M for " + number(path.length_surface) + " on M-hat");
+  if (method == Method::png1) {
+    const Vec3* before = nullptr;  // the previous step point's M-hat point
+    Vec3 chord;                    // the previous step chord
+    int chords = 0, turns = 0;     // turns: consecutive chords turning back
+    for (std::size_t k = 0; k < path.points.size() && turns < 3; ++k) {
+      const PathPoint& q = path.points[k];
+      if (q.crossing) continue;
+      if (before) {
+        const Vec3 next = q.surface_xyz - *before;
+        const bool back = chords > 0 && dot(next, chord) < -0.5 * norm(next) * norm(chord);
+        turns = back ? turns + 1 : 0;
+        if (turns == 3) v.fail(bounce, "point " + std::to_string(k) + ": the third step in a row turning back");
+        chord = next;
+        ++chords;
+      }
+      before = &q.surface_xyz;
+    }
+  }
   if (path.termination == Termination::boundary && path.points.back().point.face.valid() &&
       path.points.back().point.face.idx() < mesh.face_count() && !on_boundary(mesh, path.points.back().point))
     v.fail(boundary_off, "last point face " + std::to_string(path.points.back().point.face.idx()));
@@ -449,10 +480,8 @@ std::string command_line(const MeshCase& m, Method method, const Input& in) {
 
 json vec_json(const Vec3& v) { return json::array({v.x, v.y, v.z}); }
 
-std::size_t cap(const Config& cfg, Method method) { return method == Method::png1 ? cfg.max_steps : cfg.max_faces; }
-
 json failure_json(const MeshCase& m, Method method, const Config& cfg, const Failure& f) {
-  const Input in = make_input(m, cfg.rng_seed, f.index, cap(cfg, method));
+  const Input in = make_input(m, cfg, f.index, method);
   return {{"mesh", m.name},
           {"method", method_name(method)},
           {"trace", f.index},
@@ -469,7 +498,8 @@ json failure_json(const MeshCase& m, Method method, const Config& cfg, const Fai
           {"adaptive", in.options.adaptive},
           {"repeat", "bench_robust --mesh " + m.name + " --method " + method_name(method) + " --trace " + std::to_string(f.index) +
                          " --rng-seed " + std::to_string(cfg.rng_seed) + " --max-steps " + std::to_string(cfg.max_steps) +
-                         " --max-faces " + std::to_string(cfg.max_faces)},
+                         " --max-faces " + std::to_string(cfg.max_faces) + " --steps " + number(cfg.step_range[0]) + "," +
+                         number(cfg.step_range[1])},
           {"geotrace", command_line(m, method, in)}};
 }
 
@@ -481,7 +511,7 @@ Counts run(const MeshCase& m, Method method, const Config& cfg, std::vector<Fail
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cfg.traces, 16), [&](const tbb::blocked_range<std::size_t>& r) {
     Counts& c = local.local();
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      const Input in = make_input(m, cfg.rng_seed, i, cap(cfg, method));
+      const Input in = make_input(m, cfg, i, method);
       const auto t0 = Clock::now();
       Verdict v;
       GeodesicPath path;
@@ -571,8 +601,9 @@ json machine_json() {
 
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "bench_robust: " << why
-            << "\nusage: bench_robust [--traces N] [--quick] [--threads T] [--max-steps N] [--rng-seed S] [--out FILE.json]"
-               " [--shared DIR] [--mesh NAME]... [--method png1|straightest] [--trace I]\n";
+            << "\nusage: bench_robust [--traces N] [--quick] [--threads T] [--max-steps N] [--max-faces N] [--rng-seed S]"
+               " [--steps LO,HI] [--out FILE.json] [--shared DIR] [--mesh NAME]... [--method png1|straightest] [--allow KIND]..."
+               " [--trace I]\n";
   std::exit(2);
 }
 
@@ -610,6 +641,18 @@ Config parse(int argc, char** argv) {
     else if (a == "--rng-seed") cfg.rng_seed = count();
     else if (a == "--trace") cfg.single = count();
     else if (a == "--quick") cfg.quick = true;
+    else if (a == "--steps") {
+      const std::string v = value();
+      const std::size_t comma = v.find(',');
+      try {
+        cfg.step_range = {std::stod(v.substr(0, comma)), std::stod(v.substr(comma + 1))};
+      } catch (const std::exception&) {
+        usage("--steps '" + v + "': expected LO,HI in units of h");
+      }
+      if (comma == std::string::npos || !(cfg.step_range[0] > 0.0) || !(cfg.step_range[1] >= cfg.step_range[0]) ||
+          !std::isfinite(cfg.step_range[1]))
+        usage("--steps '" + v + "': expected 0 < LO <= HI, in units of h");
+    }
     else if (a == "--out") cfg.out = value();
     else if (a == "--shared") cfg.shared = value();
     else if (a == "--mesh") cfg.meshes.push_back(value());
@@ -632,7 +675,7 @@ Config parse(int argc, char** argv) {
 int run_single(const Config& cfg) {
   const MeshCase m = load(cfg, cfg.meshes[0]);
   const Method method = cfg.methods[0];
-  const Input in = make_input(m, cfg.rng_seed, *cfg.single, cap(cfg, method));
+  const Input in = make_input(m, cfg, *cfg.single, method);
   std::cout.precision(17);
   std::cout << "mesh " << m.name << ", " << method_name(method) << ", trace " << *cfg.single << "\n  seed " << in.seed.text
             << " -> face " << in.start.face.idx() << " (" << in.start.bary[0] << ", " << in.start.bary[1] << ", " << in.start.bary[2]
@@ -679,6 +722,7 @@ void write_report(const Config& cfg, int threads, const Counts& grand, double ti
                       {"png1_max_steps", cfg.max_steps},
                       {"straightest_max_faces", cfg.max_faces},
                       {"rng_seed", cfg.rng_seed},
+                      {"png1_steps_in_h", cfg.step_range},
                       {"threads", threads},
                       {"quick", cfg.quick},
                       {"allowed", allowed},
