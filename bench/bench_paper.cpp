@@ -38,6 +38,7 @@
 #include "geotrace/geotrace.h"
 #include "geotrace/mesh/generators.h"
 #include "geotrace/mesh/stats.h"
+#include "machine.h"
 #include "reference_geodesic.h"
 
 using namespace geotrace;
@@ -84,21 +85,9 @@ struct Config {
 };
 
 // ---------------------------------------------------------------------------------------------
-// The machine and the date, recorded with every measurement.
+// The machine and the date, recorded with every measurement (bench/machine.h).
 
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown";
-}
-
-json machine_json() {
-  const std::time_t now = std::time(nullptr);
-  char date[32];
-  std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
-  return {{"cpu", cpu_model()}, {"cores", tbb::info::default_concurrency()}, {"date", date}};
-}
+using bench::machine_json;
 
 // ---------------------------------------------------------------------------------------------
 // Surfaces with exact normals and their implicit forms (the ground truth).

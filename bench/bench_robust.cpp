@@ -116,6 +116,7 @@
 #include "geotrace/geotrace.h"
 #include "geotrace/mesh/generators.h"
 #include "geotrace/mesh/stats.h"
+#include "machine.h"
 
 using namespace geotrace;
 using json = nlohmann::json;
@@ -585,19 +586,7 @@ MeshCase load(const Config& cfg, const std::string& name) {
   return prepare(name, path, true, load_model(path, {.split_nonmanifold = true}));
 }
 
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown";
-}
-
-json machine_json() {
-  const std::time_t now = std::time(nullptr);
-  char date[32];
-  std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
-  return {{"cpu", cpu_model()}, {"cores", tbb::info::default_concurrency()}, {"date", date}};
-}
+using bench::machine_json;
 
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "bench_robust: " << why

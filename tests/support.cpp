@@ -1,5 +1,7 @@
 #include "support.h"
 
+#include <doctest/doctest.h>
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -10,6 +12,33 @@
 #include <sstream>
 
 namespace geotrace::test {
+
+CommandResult check_error_run(const std::string& args, int code, const std::string& needle) {
+  CAPTURE(args);
+  CommandResult r = run_geotrace(args);
+  CHECK(r.exit_code == code);
+  CHECK(r.out.empty());
+  REQUIRE_FALSE(r.err.empty());
+  CHECK(r.err.find('\n') == r.err.size() - 1);
+  CHECK_MESSAGE(r.err.find(needle) != std::string::npos, r.err);
+  return r;
+}
+
+std::string obj_text(const TriangleSoup& s) {
+  std::ostringstream o;
+  o.precision(17);
+  for (const Vec3& p : s.positions) o << "v " << p.x << " " << p.y << " " << p.z << "\n";
+  for (const Vec3& n : s.corner_normals) o << "vn " << n.x << " " << n.y << " " << n.z << "\n";
+  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
+    o << "f";
+    for (int i = 0; i < 3; ++i) {
+      o << " " << s.triangles[t][i] + 1;
+      if (!s.corner_normals.empty()) o << "//" << 3 * t + i + 1;
+    }
+    o << "\n";
+  }
+  return o.str();
+}
 
 std::string shared_mesh(const std::string& name) { return std::string(GEOTRACE_SHARED_MESHES) + "/" + name; }
 

@@ -22,6 +22,14 @@ struct CommandResult {
 // Runs the geotrace binary with `args` (a shell-quoted string).
 CommandResult run_geotrace(const std::string& args);
 
+// Runs geotrace with `args` and checks that it failed cleanly: exit code `code`, nothing on
+// stdout, exactly one line on stderr that contains `needle`. Returns the run for further checks.
+CommandResult check_error_run(const std::string& args, int code, const std::string& needle);
+
+// The text of an OBJ file for a soup (17 significant digits; a vn per corner, referenced by the
+// faces, when the soup has corner normals).
+std::string obj_text(const TriangleSoup& soup);
+
 // Builds (validate_soup + build + validate) and returns the mesh.
 BuiltMesh build_checked(const TriangleSoup& soup, const BuildOptions& options = {});
 

@@ -34,17 +34,12 @@ bool folder_is_empty(const std::string& dir) { return std::filesystem::is_empty(
 // contains `needle`, nothing on stdout.
 void check_cli(const std::string& args, int code, const std::string& needle) {
   CAPTURE(args);
-  const test::CommandResult r = run_geotrace(args);
-  CHECK(r.exit_code == code);
-  CHECK(r.out.empty());
-  REQUIRE_FALSE(r.err.empty());
-  CHECK(r.err.find('\n') == r.err.size() - 1);
+  const test::CommandResult r = test::check_error_run(args, code, needle);
   CHECK(std::none_of(r.err.begin(), r.err.end() - 1, [](char c) {
     const auto u = static_cast<unsigned char>(c);
     return u < 0x20 || u == 0x7f;
   }));
   CHECK(r.err.rfind(code == 2 ? "geotrace: usage error: " : "geotrace: error: ", 0) == 0);
-  CHECK_MESSAGE(r.err.find(needle) != std::string::npos, r.err);
 }
 
 // The same with `--out DIR/FILE` appended: afterwards DIR is still empty.
@@ -70,21 +65,7 @@ void check_api(const std::string& what, F&& f, const std::string& needle) {
   }
 }
 
-std::string obj_text(const TriangleSoup& s) {
-  std::ostringstream o;
-  o.precision(17);
-  for (const Vec3& p : s.positions) o << "v " << p.x << " " << p.y << " " << p.z << "\n";
-  for (const Vec3& n : s.corner_normals) o << "vn " << n.x << " " << n.y << " " << n.z << "\n";
-  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
-    o << "f";
-    for (int i = 0; i < 3; ++i) {
-      o << " " << s.triangles[t][i] + 1;
-      if (!s.corner_normals.empty()) o << "//" << 3 * t + i + 1;
-    }
-    o << "\n";
-  }
-  return o.str();
-}
+using test::obj_text;
 
 const std::string triangle_obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
 const std::string ply_header_ascii =

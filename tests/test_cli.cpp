@@ -16,31 +16,11 @@ using geotrace::test::run_geotrace;
 
 namespace {
 
-std::string write_obj(const TriangleSoup& s, const std::string& name) {
-  std::ostringstream o;
-  o.precision(17);
-  for (const Vec3& p : s.positions) o << "v " << p.x << " " << p.y << " " << p.z << "\n";
-  for (const Vec3& n : s.corner_normals) o << "vn " << n.x << " " << n.y << " " << n.z << "\n";
-  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
-    o << "f";
-    for (int i = 0; i < 3; ++i) {
-      o << " " << s.triangles[t][i] + 1;
-      if (!s.corner_normals.empty()) o << "//" << 3 * t + i + 1;
-    }
-    o << "\n";
-  }
-  return test::write_temp(name, o.str());
-}
+std::string write_obj(const TriangleSoup& s, const std::string& name) { return test::write_temp(name, test::obj_text(s)); }
 
 // An error run: exit code, exactly one line on stderr that contains `needle`, nothing on stdout.
 void check_error(const std::string& args, int code, const std::string& needle) {
-  CAPTURE(args);
-  const test::CommandResult r = run_geotrace(args);
-  CHECK(r.exit_code == code);
-  CHECK(r.out.empty());
-  REQUIRE_FALSE(r.err.empty());
-  CHECK(r.err.find('\n') == r.err.size() - 1);
-  CHECK(r.err.find(needle) != std::string::npos);
+  test::check_error_run(args, code, needle);
 }
 
 }  // namespace

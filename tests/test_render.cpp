@@ -100,13 +100,7 @@ std::string write_obj(const TriangleSoup& s, const std::string& name) {
 
 // An error run: exit code, exactly one line on stderr that contains `needle`, no image written.
 void check_error(const std::string& args, int code, const std::string& needle, const std::string& image) {
-  CAPTURE(args);
-  const test::CommandResult r = run_geotrace(args);
-  CHECK(r.exit_code == code);
-  CHECK(r.out.empty());
-  REQUIRE_FALSE(r.err.empty());
-  CHECK(r.err.find('\n') == r.err.size() - 1);
-  CHECK_MESSAGE(r.err.find(needle) != std::string::npos, r.err);
+  test::check_error_run(args, code, needle);
   CHECK_FALSE(std::filesystem::exists(image));
 }
 
