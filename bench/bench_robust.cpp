@@ -80,10 +80,13 @@
 //   detour             png1: the polyline on M longer than 1.2 length_surface + 2h
 //   bounce             png1: the M-hat curve going back and forth, three step chords in a row
 //                      (between consecutive non-crossing points) each turning back from the one
-//                      before by more than 120 degrees. One such turn can be right (a step over a
-//                      thin fin or a crease sharper than 60 degrees: fandisk.obj has them, and at
-//                      steps above h/4 they are common); a path that keeps turning back is stuck,
-//                      bouncing between two places while its length runs out.
+//                      before by more than 120 degrees while as long as a step on a curve of
+//                      small curvature (0.955 delta or more: a curve bending that much over two
+//                      steps has shorter chords, as around a fingertip at delta = 2h). One such
+//                      turn can be right (a step over a thin fin or a crease sharper than 60
+//                      degrees: fandisk.obj has them, and at steps above h/4 they are common); a
+//                      path that keeps turning back is stuck, bouncing between two places while
+//                      its length runs out.
 //   boundary_off       Termination::boundary but the last point neither on a boundary edge nor
 //                      a boundary vertex
 //   max_steps_count    Termination::max_steps but steps is not the cap
@@ -424,7 +427,12 @@ Verdict check(const MeshCase& m, Method method, const Input& in, const GeodesicP
       if (q.crossing) continue;
       if (before) {
         const Vec3 next = q.surface_xyz - *before;
-        const bool back = chords > 0 && dot(next, chord) < -0.5 * norm(next) * norm(chord);
+        // A turn-back of 120 degrees over two steps of arc delta needs a total curvature of
+        // 2 pi / 3 there, k delta >= pi / 3, and then each chord is at most
+        // (2 / k) sin(k delta / 2) <= 0.955 delta: shorter chords may turn back rightly.
+        const double straight = 0.955 * in.options.step;
+        const bool back = chords > 0 && dot(next, chord) < -0.5 * norm(next) * norm(chord) &&
+                          std::min(norm(next), norm(chord)) >= straight;
         turns = back ? turns + 1 : 0;
         if (turns == 3) v.fail(bounce, "point " + std::to_string(k) + ": the third step in a row turning back");
         chord = next;
@@ -452,11 +460,13 @@ struct Failure {
 
 struct Counts {
   std::size_t traces = 0, steps = 0, points = 0, failed = 0, failing = 0;  // failing: a kind not allowed
+  std::size_t fallback_steps = 0, fallback_traces = 0;  // png1 steps taken as walks (GeodesicPath::fallback_steps)
   std::array<std::size_t, 4> terminations{};
   std::array<std::size_t, kind_count> failures{};
   double max_trace_s = 0.0, max_surface_gap = 0.0;
   void add(const Counts& o) {
     traces += o.traces, steps += o.steps, points += o.points, failed += o.failed, failing += o.failing;
+    fallback_steps += o.fallback_steps, fallback_traces += o.fallback_traces;
     for (std::size_t i = 0; i < 4; ++i) terminations[i] += o.terminations[i];
     for (std::size_t i = 0; i < kind_count; ++i) failures[i] += o.failures[i];
     max_trace_s = std::max(max_trace_s, o.max_trace_s);
@@ -526,6 +536,8 @@ Counts run(const MeshCase& m, Method method, const Config& cfg, std::vector<Fail
       ++c.traces;
       c.steps += path.steps;
       c.points += path.points.size();
+      c.fallback_steps += path.fallback_steps;
+      c.fallback_traces += path.fallback_steps > 0;
       if (!(v.kinds & (1u << exception_thrown))) ++c.terminations[std::size_t(path.termination) & 3];
       c.max_surface_gap = std::max(c.max_surface_gap, v.surface_gap);
       if (v.kinds == 0) continue;
@@ -677,7 +689,8 @@ int run_single(const Config& cfg) {
   try {
     const GeodesicPath path = trace(m.model, method, in.start, in.direction, in.options);
     std::cout << "  " << to_string(path.termination) << ", " << path.steps << " steps, " << path.points.size() << " points, length "
-              << path.length_surface << (path.message.empty() ? "" : ": " + path.message) << "\n";
+              << path.length_surface << (path.message.empty() ? "" : ": " + path.message)
+              << (path.fallback_steps ? ", " + std::to_string(path.fallback_steps) + " fallback steps" : "") << "\n";
     v = check(m, method, in, path);
   } catch (const std::exception& e) {
     v.fail(exception_thrown, e.what());
@@ -721,6 +734,8 @@ void write_report(const Config& cfg, int threads, const Counts& grand, double ti
                     {"totals",
                      {{"traces", grand.traces},
                       {"steps", grand.steps},
+                      {"fallback_steps", grand.fallback_steps},
+                      {"fallback_traces", grand.fallback_traces},
                       {"failed_traces", grand.failed},
                       {"failed_traces_not_allowed", grand.failing},
                       {"failures", failures_json(grand)},
@@ -750,8 +765,8 @@ int main(int argc, char** argv) {
   json meshes = json::array(), failures = json::array();
   Counts grand;
   const auto start = Clock::now();
-  std::printf("%-24s %-11s %7s %10s %7s %8s %8s %6s %6s %7s\n", "mesh", "method", "traces", "steps", "length", "boundary",
-              "maxsteps", "degen", "failed", "time s");
+  std::printf("%-24s %-11s %7s %10s %8s %7s %8s %8s %6s %6s %7s\n", "mesh", "method", "traces", "steps", "fallback", "length",
+              "boundary", "maxsteps", "degen", "failed", "time s");
   const std::vector<std::string> names = mesh_names(cfg);
   for (const std::string& name : names) {
     MeshCase m;
@@ -781,6 +796,8 @@ int main(int argc, char** argv) {
       grand.add(c);
       row[method_name(method)] = {{"traces", c.traces},
                                   {"steps", c.steps},
+                                  {"fallback_steps", c.fallback_steps},
+                                  {"fallback_traces", c.fallback_traces},
                                   {"points", c.points},
                                   {"terminations", terminations_json(c)},
                                   {"failed_traces", c.failed},
@@ -789,15 +806,16 @@ int main(int argc, char** argv) {
                                   {"max_trace_s", c.max_trace_s},
                                   {"max_surface_gap", c.max_surface_gap}};
       for (const Failure& f : kept) failures.push_back(failure_json(m, method, cfg, f));
-      std::printf("%-24s %-11s %7zu %10zu %7zu %8zu %8zu %6zu %6zu %7.1f\n", m.name.c_str(), method_name(method), c.traces, c.steps,
-                  c.terminations[0], c.terminations[1], c.terminations[2], c.terminations[3], c.failed, time);
+      std::printf("%-24s %-11s %7zu %10zu %8zu %7zu %8zu %8zu %6zu %6zu %7.1f\n", m.name.c_str(), method_name(method), c.traces,
+                  c.steps, c.fallback_steps, c.terminations[0], c.terminations[1], c.terminations[2], c.terminations[3], c.failed, time);
       for (const Failure& f : kept) std::printf("    trace %zu: %s\n", f.index, f.detail.c_str());
       std::fflush(stdout);
     }
     meshes.push_back(std::move(row));
     if (!cfg.out.empty()) write_report(cfg, threads, grand, seconds_since(start), name == names.back(), meshes, failures);
   }
-  std::printf("total: %zu traces, %zu steps, %zu failed (%zu of a kind not allowed), %.1f s on %d threads\n", grand.traces,
-              grand.steps, grand.failed, grand.failing, seconds_since(start), threads);
+  std::printf("total: %zu traces, %zu steps (%zu fallback steps in %zu traces), %zu failed (%zu of a kind not allowed), %.1f s on %d threads\n",
+              grand.traces, grand.steps, grand.fallback_steps, grand.fallback_traces, grand.failed, grand.failing,
+              seconds_since(start), threads);
   return grand.failing == 0 ? 0 : 1;
 }

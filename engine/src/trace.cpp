@@ -104,6 +104,13 @@ class Png1Tracer {
   Section section(SurfacePoint& at, const SurfaceSample& start, const Vec3& x, const Vec3& t, const Vec3& b,
                   const Vec3& bend, double delta, std::vector<SurfacePoint>* crossings) const;
 
+  // Newton's iteration for section() from its first guess `at`.
+  // A solution farther than delta / 2 from the prediction x + `expect` is another branch of the
+  // plane's section (a fold of M-hat, the other side of a thin tube) or a step far too long for
+  // the curvature there: it fails, and the caller halves the step.
+  Section newton(SurfacePoint& at, const Vec3& x, const Vec3& t, const Vec3& b, const Vec3& expect, double delta,
+                 std::vector<SurfacePoint>* crossings, std::size_t first_crossing) const;
+
   // Moves `at` towards `target` (barycentrics of at.face). Stops at the first edge crossed and
   // moves into the neighbouring face there; `towards` is the 3D direction of travel, for
   // choosing the face at a vertex. Returns false when the move would leave the mesh (the point
@@ -120,8 +127,24 @@ class Png1Tracer {
   // in the unfolded chain of faces `faces` (from.face ... to.face, consecutive faces sharing an
   // edge or a vertex), with a point at every edge crossed (clamped to a vertex where the line
   // leaves the chain) and at every vertex the chain passes through.
+  // When the line leaves the chain (the M-hat walk's faces are not the faces the line on M
+  // crosses: Newton's iterates wandered, or M and M-hat part at a crease), the chain is walked
+  // again on M by straightest lines from `from`: along `hint` (the M-hat step's direction) for
+  // `hint_length`, then towards `to`; the first chain holding the line is kept, else the shorter
+  // polyline.
   template <class Push>
-  void connect(const SurfacePoint& from, const SurfacePoint& to, std::vector<Face>& faces, Push&& push) const;
+  void connect(const SurfacePoint& from, const SurfacePoint& to, std::vector<Face>& faces, const Vec3& hint,
+               double hint_length, Push&& push) const;
+
+  // A point of a polyline laid by lay().
+  struct Laid {
+    SurfacePoint point;
+    bool crossing;
+  };
+  // connect()'s polyline in the chain `faces` into `out`; false if the line left the chain
+  // anywhere (a crossing clamped to an end of its edge). `length` is the polyline's length.
+  bool lay(const SurfacePoint& from, const SurfacePoint& to, std::vector<Face>& faces, std::vector<Laid>& out,
+           double& length) const;
 
   // The middle of a step that stays in one face, without a Newton solve: the cubic Hermite curve
   // in the face's chart from the start (chart velocity of t) to the end (chart velocity of the
@@ -130,6 +153,39 @@ class Png1Tracer {
   // (the caller solves the half step) when the step leaves the face or the middle would.
   bool midpoint_in_face(const SurfacePoint& from, const SurfaceSample& start, const Vec3& t, const SurfacePoint& to,
                         const SurfaceSample& end, const Vec3& b, double delta, SurfacePoint& middle) const;
+
+  // A walk on M-hat that cannot fail short of the boundary: from `at` (sample `s`) for a 3D
+  // length `length` in the unit tangent direction `w`, straight in each patch's chart, the
+  // direction carried across each edge by unfolding about it (its angle with the shared edge
+  // curve kept, which on a crease is the straightest continuation) and projected into the tangent
+  // plane at vertices. Updates at, s and w; returns the length walked (the sum of the hops'
+  // chords); `left` tells that the walk stopped on the boundary. The first guess of a section
+  // where the chart hops cycle, and the step where no section is found (a folded patch, a crease
+  // the plane cannot cross): see GeodesicPath::fallback_steps.
+  double walk(SurfacePoint& at, SurfaceSample& s, Vec3& w, double length, std::vector<SurfacePoint>* crossings,
+              bool& left) const;
+
+  // False if the normal turns by more than 120 degrees from n to n_end over a step whose walk
+  // crossed `crossings` (their twisted edges flip the normal's sign): the section's point is on
+  // another sheet within the chord (the far side of a wing thinner than the step, where the
+  // chord |p - x| = delta is met at a point a long way round), or the step is too long for a
+  // bend or a crease that sharp. Walks through a vertex are not judged.
+  bool plausible_turn(const std::vector<SurfacePoint>& crossings, const Vec3& n, const Vec3& n_end) const {
+    double sign = 1.0;
+    for (const SurfacePoint& c : crossings) {
+      int zero = -1, zeros = 0;
+      for (int k = 0; k < 3; ++k)
+        if (c.bary[k] == 0.0) zero = k, ++zeros;
+      if (zeros != 1) return true;
+      // The edge opposite corner `zero`, which runs from corner zero + 1 to zero + 2.
+      const Halfedge h = mesh_.corner_halfedge(c.face, (zero + 1) % 3);
+      const Halfedge g = mesh_.corner_halfedge(c.face, (zero + 2) % 3);
+      const Vertex u = mesh_.corners(c.face)[(zero + 1) % 3], w = mesh_.corners(c.face)[(zero + 2) % 3];
+      const Halfedge e = (mesh_.tail(h) == u && mesh_.tip(h) == w) || (mesh_.tail(h) == w && mesh_.tip(h) == u) ? h : g;
+      if (mesh_.twisted(HalfedgeMesh::edge(e))) sign = -sign;
+    }
+    return sign * dot(n, n_end) >= -0.5;
+  }
 
   // Slides a point on an edge of its face along that edge into the plane (p - x).b = 0.
   void onto_plane_along_edge(SurfacePoint& at, const Vec3& x, const Vec3& b) const;
@@ -152,7 +208,10 @@ class Png1Tracer {
   };
   const Model& model_;
   mutable std::vector<Face> fan_, between_;  // scratch of connect()
+  mutable std::vector<SurfacePoint> hop_crossings_;  // scratch of walk()
   mutable std::vector<Placed> placed_;
+  mutable std::vector<Laid> laid_, relaid_;
+  mutable std::vector<Face> rewalked_;
   const HalfedgeMesh& mesh_;
   const Png1Surface& surface_;
   TraceOptions options_;
@@ -216,7 +275,57 @@ SurfacePoint Png1Tracer::project(const SurfacePoint& on_patch, const Vec3& xhat,
 }
 
 template <class Push>
-void Png1Tracer::connect(const SurfacePoint& from, const SurfacePoint& to, std::vector<Face>& faces, Push&& push) const {
+void Png1Tracer::connect(const SurfacePoint& from, const SurfacePoint& to, std::vector<Face>& faces, const Vec3& hint,
+                         double hint_length, Push&& push) const {
+  laid_.clear();
+  double length = 0.0;
+  if (!lay(from, to, faces, laid_, length)) {
+    // Straightest lines on M from `from`: along the M-hat step's direction for its length, then
+    // along the chord to `to`. The first whose chain lays the line inside wins, else the
+    // shortest polyline.
+    const Vec3 a = mesh_.position(from), b = mesh_.position(to);
+    const Vec3 ng = mesh_.face_normal(from.face);
+    const std::pair<Vec3, double> tries[] = {{tangential(hint, ng), hint_length}, {tangential(b - a, ng), norm(b - a)}};
+    for (const auto& [w, reach] : tries) {
+      if (!(norm(w) > 0.0) || !(reach > 0.0) || !is_finite(w)) continue;
+      TraceOptions o;
+      o.length = reach;
+      const GeodesicPath line = trace_straightest(model_, from, w, o);
+      // Up to to.face, or else the first face of the line sharing an edge, else a vertex with it.
+      std::size_t cut[3] = {line.points.size(), line.points.size(), line.points.size()};
+      for (std::size_t i = 0; i < line.points.size(); ++i) {
+        Vertex common[3];
+        const Face f = line.points[i].point.face;
+        const int shared = f == to.face ? 3 : shared_vertices(mesh_, f, to.face, common);
+        if (shared > 0 && cut[3 - shared] == line.points.size()) cut[3 - shared] = i;
+        if (shared == 3) break;
+      }
+      const std::size_t none = line.points.size();
+      const std::size_t stop = cut[0] != none ? cut[0] : (cut[1] != none ? cut[1] : cut[2]);
+      if (stop == none) continue;
+      rewalked_.clear();
+      for (std::size_t i = 0; i <= stop; ++i)
+        if (rewalked_.empty() || rewalked_.back() != line.points[i].point.face) rewalked_.push_back(line.points[i].point.face);
+      relaid_.clear();
+      double relength = 0.0;
+      const bool inside = lay(from, to, rewalked_, relaid_, relength);
+      if (inside || relength < length) {
+        std::swap(laid_, relaid_);
+        length = relength;
+      }
+      if (inside) break;
+    }
+  }
+  for (const Laid& q : laid_) push(q.point, q.crossing);
+}
+
+bool Png1Tracer::lay(const SurfacePoint& from, const SurfacePoint& to, std::vector<Face>& faces, std::vector<Laid>& out,
+                     double& length) const {
+  bool inside = true;
+  auto push = [&](const SurfacePoint& p, bool crossing) {
+    if (!out.empty()) length += norm(mesh_.position(p) - mesh_.position(out.back().point));
+    out.push_back({p, crossing});
+  };
   // Make the chain run from from.face to to.face.
   const auto first = std::find(faces.rbegin(), faces.rend(), from.face);
   if (first != faces.rend())
@@ -338,6 +447,7 @@ void Png1Tracer::connect(const SurfacePoint& from, const SurfacePoint& to, std::
         const double mx = 0.5 * (ax + bx) - q.x[iu], my = 0.5 * (ay + by) - q.y[iu];
         sparam = (mx * ex + my * ey) / std::max(ex * ex + ey * ey, 1e-300);
       }
+      if (!(sparam >= -1e-9 && sparam <= 1.0 + 1e-9)) inside = false;
       sparam = std::clamp(sparam, 0.0, 1.0);
       SurfacePoint p{faces[j], {0.0, 0.0, 0.0}};
       p.bary[corner_of(mesh_, faces[j], two[0])] = 1.0 - sparam;
@@ -350,6 +460,7 @@ void Png1Tracer::connect(const SurfacePoint& from, const SurfacePoint& to, std::
     begin = end + 1;
   }
   push(to, false);
+  return inside;
 }
 
 bool Png1Tracer::midpoint_in_face(const SurfacePoint& from, const SurfaceSample& start, const Vec3& t,
@@ -480,15 +591,92 @@ bool Png1Tracer::advance(SurfacePoint& at, const Bary& target, std::vector<Surfa
   return true;
 }
 
+double Png1Tracer::walk(SurfacePoint& at, SurfaceSample& s, Vec3& w, double length, std::vector<SurfacePoint>* crossings,
+                        bool& left) const {
+  left = false;
+  double walked = 0.0;
+  for (int hop = 0; hop < 256 && walked < length; ++hop) {
+    // At a corner, turn w into the face's wedge there if it points outside (it would leave at
+    // once, to a fan that sends it back: a vertex where the wedges' tangent planes disagree).
+    for (int c = 0; c < 3; ++c) {
+      if (!(at.bary[c] == 1.0)) continue;
+      Bary d1{0, 0, 0}, d2{0, 0, 0};
+      d1[c] = d2[c] = -1.0;
+      d1[(c + 1) % 3] = 1.0;
+      d2[(c + 2) % 3] = 1.0;
+      const Vec3 e1 = normalize(chart_vector(s, d1)), e2 = normalize(chart_vector(s, d2));
+      const Bary in = chart_displacement(s, w);
+      if (in[(c + 1) % 3] >= 0.0 && in[(c + 2) % 3] >= 0.0) break;
+      const Vec3 inside = normalize(std::max(in[(c + 1) % 3], 0.0) * norm(chart_vector(s, d1)) * e1 +
+                                    std::max(in[(c + 2) % 3], 0.0) * norm(chart_vector(s, d2)) * e2);
+      w = norm(inside) > 0.0 ? inside : normalize(e1 + e2);
+    }
+    Bary d = chart_displacement(s, (length - walked) * w);
+    if (d[1] == 0.0 && d[2] == 0.0) {  // a degenerate chart (a fold line of the patch): the flat face's
+      const auto& c = mesh_.corners(at.face);
+      SurfaceSample flat = s;
+      flat.du = mesh_.position(c[1]) - mesh_.position(c[0]);
+      flat.dv = mesh_.position(c[2]) - mesh_.position(c[0]);
+      d = chart_displacement(flat, (length - walked) * normalize(tangential(w, mesh_.face_normal(at.face))));
+    }
+    const Bary target{at.bary[0] + d[0], at.bary[1] + d[1], at.bary[2] + d[2]};
+    const bool stays = std::min({target[0], target[1], target[2]}) >= -inside_tolerance;
+    const Vec3 before = s.position;
+    const Face from = at.face;
+    hop_crossings_.clear();
+    left = !advance(at, target, &hop_crossings_);
+    if (crossings) crossings->insert(crossings->end(), hop_crossings_.begin(), hop_crossings_.end());
+    const SurfaceSample next = surface_.eval(at);
+    walked += norm(next.position - before);
+    if (at.face != from) {
+      int zeros = 0, k = 0;
+      for (int i = 0; i < 3; ++i)
+        if (at.bary[i] <= 0.0) ++zeros, k = i;
+      Vec3 carried = tangential(w, next.normal);
+      if (zeros == 1) {  // across the edge opposite corner k: unfold about the edge curve
+        Bary along{0.0, 0.0, 0.0};
+        along[(k + 1) % 3] = -1.0;
+        along[(k + 2) % 3] = 1.0;
+        const Vec3 e = normalize(chart_vector(next, along));
+        Vec3 m = normalize(cross(next.normal, e));
+        if (chart_displacement(next, m)[k] < 0.0) m = -m;  // into the new face
+        const double a = std::clamp(dot(w, e), -1.0, 1.0);
+        carried = a * e + std::sqrt(1.0 - a * a) * m;
+      }
+      if (is_finite(carried) && norm(carried) > 0.0) w = normalize(carried);
+    } else {
+      const Vec3 carried = tangential(w, next.normal);
+      if (is_finite(carried) && norm(carried) > 0.0) w = normalize(carried);
+    }
+    s = next;
+    if (left || stays) break;
+  }
+  return std::min(walked, length);
+}
+
 Png1Tracer::Section Png1Tracer::section(SurfacePoint& at, const SurfaceSample& start, const Vec3& x, const Vec3& t,
                                         const Vec3& b, const Vec3& bend, double delta,
                                         std::vector<SurfacePoint>* crossings) const {
   const std::size_t first_crossing = crossings ? crossings->size() : 0;
   // Initial guess: walk the tangent displacement delta * t across the patches, a chart step at
   // a time (each hop aims at x + delta t from where the last one stopped).
+  // Where the hops cycle (around a vertex, or to and fro across an edge whose two tangent planes
+  // both send the aim across it), or Newton fails from their guess, start again from the walk of
+  // delta along t.
+  const SurfacePoint origin = at;
   const Vec3 aim = x + delta * t + (0.5 * delta * delta) * bend;
+  bool walked = false;
   for (int hop = 0;; ++hop) {
-    if (hop == 64) return Section::failed;
+    if (hop == 64) {
+      at = origin;
+      if (crossings) crossings->resize(first_crossing);
+      SurfaceSample s = start;
+      Vec3 w = t;
+      bool left = false;
+      walk(at, s, w, delta, crossings, left);
+      walked = true;
+      break;
+    }
     const SurfaceSample s = hop == 0 ? start : surface_.eval(at);
     const Bary d = chart_displacement(s, tangential(aim - s.position, s.normal));
     const Bary target{at.bary[0] + d[0], at.bary[1] + d[1], at.bary[2] + d[2]};
@@ -496,6 +684,19 @@ Png1Tracer::Section Png1Tracer::section(SurfacePoint& at, const SurfaceSample& s
     if (!advance(at, target, crossings)) return Section::boundary;
     if (stays) break;
   }
+  const Section solved = newton(at, x, t, b, aim - x, delta, crossings, first_crossing);
+  if (solved != Section::failed || walked) return solved;
+  at = origin;
+  if (crossings) crossings->resize(first_crossing);
+  SurfaceSample s = start;
+  Vec3 w = t;
+  bool left = false;
+  walk(at, s, w, delta, crossings, left);
+  return newton(at, x, t, b, aim - x, delta, crossings, first_crossing);
+}
+
+Png1Tracer::Section Png1Tracer::newton(SurfacePoint& at, const Vec3& x, const Vec3& t, const Vec3& b, const Vec3& expect, double delta,
+                                       std::vector<SurfacePoint>* crossings, std::size_t first_crossing) const {
   int boundary_hits = 0;
   // Newton's first iteration in a face evaluates the patch with its derivatives; later ones in
   // the same face only its position, keeping that Jacobian (the chord method): the iterates move
@@ -515,7 +716,7 @@ Png1Tracer::Section Png1Tracer::section(SurfacePoint& at, const SurfaceSample& s
     // Converged to round-off: coordinates of size |x| carry errors of ~1e-16 |x|.
     const double scale = norm(x) + delta;
     if (std::abs(f1) <= 1e-14 * scale && std::abs(f2) <= 4e-15 * scale * delta) {
-      if (!(dot(r, t) > 0.0)) return Section::failed;
+      if (!(dot(r, t) > 0.0) || !(norm2(r - expect) <= 0.25 * delta * delta)) return Section::failed;
       if (crossings) drop_detours(*crossings, first_crossing, at.face);
       return Section::ok;
     }
@@ -529,7 +730,8 @@ Png1Tracer::Section Png1Tracer::section(SurfacePoint& at, const SurfaceSample& s
     const Bary target{at.bary[0] - du - dv, at.bary[1] + du, at.bary[2] + dv};
     // Newton converges quadratically: after a correction this small the residual is far below
     // round-off, so take it without evaluating again (when it stays in the face).
-    if (std::abs(du) + std::abs(dv) < 1e-9 && std::min({target[0], target[1], target[2]}) >= 0.0 && dot(r, t) > 0.0) {
+    if (std::abs(du) + std::abs(dv) < 1e-9 && std::min({target[0], target[1], target[2]}) >= 0.0 && dot(r, t) > 0.0 &&
+        norm2(r - expect) <= 0.25 * delta * delta) {
       at.bary = target;
       if (crossings) drop_detours(*crossings, first_crossing, at.face);
       return Section::ok;
@@ -627,6 +829,29 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
     Section status = Section::failed;
     SurfacePoint full, half;
     Png1Surface::ShapeSample end, mid;
+    Vec3 moved;  // the tangent at the step's end
+    // RK4 on the tangent, stages at the middle of the step and at its end; transport by
+    // projection onto the end's tangent plane. The result must lie within 60 degrees of the
+    // section's own tangent there (b x N at the end, which a geodesic's tangent follows to O(delta)):
+    // where the normal turns sharply inside the step (a bend far tighter than delta) the stages
+    // see only parts of it, their normal components no longer cancel in the projection, and the
+    // tangent can come out turned back; the step is halved instead.
+    auto advance_tangent = [&](double d) {
+      Vec3 t_next = t;
+      if (!straight) {
+        mid = surface_.shape(half.face, half.bary);
+        const Vec3 v2 = rhs(mid, t + (0.5 * d) * v1);
+        const Vec3 v3 = rhs(mid, t + (0.5 * d) * v2);
+        const Vec3 v4 = rhs(end, t + d * v3);
+        t_next = t + (d / 6.0) * (v1 + 2.0 * v2 + 2.0 * v3 + v4);
+      }
+      moved = normalize(tangential(t_next, end.sample.normal));
+      if (!is_finite(moved) || norm2(moved) == 0.0) return false;
+      Vec3 along = cross(b, end.sample.normal);
+      if (dot(along, end.sample.position - x) < 0.0) along = -along;
+      return !(dot(moved, normalize(along)) < 0.5);
+    };
+    const double step = delta;
     for (int attempt = 0; attempt < 6; ++attempt, delta *= 0.5) {
       crossings.clear();
       full = at;
@@ -638,47 +863,58 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
       if (status == Section::boundary) break;
       if (status != Section::ok) continue;
       end = surface_.shape(full.face, full.bary);
-      if (straight || midpoint_in_face(at, shape.sample, t, full, end.sample, b, delta, half)) break;
-      half = at;
-      if (section(half, shape.sample, x, t, b, v1, chord(0.5 * delta), nullptr) == Section::ok) break;
+      if (plausible_turn(crossings, shape.sample.normal, end.sample.normal)) {
+        bool middle = straight || midpoint_in_face(at, shape.sample, t, full, end.sample, b, delta, half);
+        if (!middle) {
+          half = at;
+          middle = section(half, shape.sample, x, t, b, v1, chord(0.5 * delta), nullptr) == Section::ok;
+        }
+        if (middle && advance_tangent(delta)) break;
+      }
       status = Section::failed;
     }
+    // No step found at any of those lengths (the plane meets no patch near x at chord delta: a
+    // folded patch, a crease it cannot cross, a bend far tighter than delta): take the step as a
+    // walk along t instead, its tangent carried along the walk, and count it.
     if (status == Section::failed) {
-      path.termination = Termination::degenerate;
-      path.message = "no point of the surface at step " + std::to_string(delta) + " in the sectional plane near face " +
-                     std::to_string(at.face.idx());
-      break;
+      crossings.clear();
+      full = at;
+      SurfaceSample sw = shape.sample;
+      moved = t;
+      bool left = false;
+      delta = walk(full, sw, moved, step, &crossings, left);
+      drop_detours(crossings, 0, full.face);
+      ++path.fallback_steps;
+      if (left) {
+        status = Section::boundary;
+      } else if (!(delta > 1e-9 * step)) {
+        path.termination = Termination::degenerate;
+        path.message = "no step of the surface at length " + std::to_string(step) + " from face " + std::to_string(at.face.idx());
+        break;
+      } else {
+        end = surface_.shape(full.face, full.bary);
+        moved = normalize(tangential(moved, end.sample.normal));
+        if (!is_finite(moved) || norm2(moved) == 0.0) {
+          path.termination = Termination::degenerate;
+          path.message = "the tangent vanished near face " + std::to_string(full.face.idx());
+          break;
+        }
+      }
     }
     if (status == Section::boundary) {
       // The last point is the M-hat boundary point's parametric twin: exactly on the boundary edge.
       const Vec3 xb = surface_.position(full.face, full.bary);
       walked(full);
       surface_point = &xb;
-      connect(foot, full, chain, push);
+      connect(foot, full, chain, t, delta, push);
       path.length_surface = s + norm(xb - x);
       path.termination = Termination::boundary;
       return path;
     }
-    // RK4 on the tangent, stages at the middle of the step and at its end.
-    Vec3 t_next = t;
-    if (!straight) {
-      mid = surface_.shape(half.face, half.bary);
-      const Vec3 v2 = rhs(mid, t + (0.5 * delta) * v1);
-      const Vec3 v3 = rhs(mid, t + (0.5 * delta) * v2);
-      const Vec3 v4 = rhs(end, t + delta * v3);
-      t_next = t + (delta / 6.0) * (v1 + 2.0 * v2 + 2.0 * v3 + v4);
-    }
-    // Transport: project onto the new tangent plane and normalise.
-    const Vec3 moved = normalize(tangential(t_next, end.sample.normal));
-    if (!is_finite(moved) || norm2(moved) == 0.0) {
-      path.termination = Termination::degenerate;
-      path.message = "the tangent vanished near face " + std::to_string(full.face.idx());
-      break;
-    }
     const SurfacePoint next_foot = project(full, end.sample.position, end.sample.normal);
     walked(full);
     surface_point = &end.sample.position;
-    connect(foot, next_foot, chain, push);
+    connect(foot, next_foot, chain, t, delta, push);
     foot = next_foot;
     s += delta;
     ++path.steps;

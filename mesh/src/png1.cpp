@@ -342,8 +342,24 @@ SurfaceSample Png1Surface::eval(Face f, const std::array<double, 3>& bary) const
   out.position = j.S;
   out.du = j.d[1] - j.d[0];
   out.dv = j.d[2] - j.d[0];
-  out.normal = p.orientation * normalize(cross(out.du, out.dv));
+  out.normal = unit_normal(f, bary, out.du, out.dv);
   return out;
+}
+
+Vec3 Png1Surface::unit_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv) const noexcept {
+  const Patch& p = patches_[f.idx()];
+  const Vec3 n = cross(du, dv);
+  const double len = norm(n), scale = norm2(du) + norm2(dv);
+  if (len > 1e-14 * scale) return p.orientation * (n / len);
+  for (const double k : {1e-7, 1e-5, 1e-3}) {
+    const std::array<double, 3> in{(1 - k) * l[0] + k / 3, (1 - k) * l[1] + k / 3, (1 - k) * l[2] + k / 3};
+    const Jet<Vec3> j = patch_jet<1>(p.corner, p.a, p.b, in);
+    const Vec3 m = cross(j.d[1] - j.d[0], j.d[2] - j.d[0]);
+    const double mlen = norm(m), mscale = norm2(j.d[1] - j.d[0]) + norm2(j.d[2] - j.d[0]);
+    if (mlen > 1e-14 * mscale && is_finite(m)) return p.orientation * (m / mlen);
+  }
+  const Vec3 flat = cross(p.corner[1] - p.corner[0], p.corner[2] - p.corner[0]);
+  return norm(flat) > 0.0 ? p.orientation * normalize(flat) : Vec3{0.0, 0.0, 1.0};
 }
 
 Vec3 Png1Surface::position(Face f, const std::array<double, 3>& bary) const noexcept {
@@ -367,7 +383,7 @@ Png1Surface::ShapeSample Png1Surface::shape(Face f, const std::array<double, 3>&
   s.dv = j.d[2] - j.d[0];
   const Vec3 n = cross(s.du, s.dv);
   const double len = norm(n);
-  s.normal = p.orientation * (n / len);
+  s.normal = unit_normal(f, l, s.du, s.dv);
   const Vec3& N = s.normal;
   PatchData<double> along;
   for (int i = 0; i < 3; ++i) {
@@ -385,7 +401,7 @@ Png1Surface::ShapeSample Png1Surface::shape(Face f, const std::array<double, 3>&
   const double w12 = (g22 * M - g12 * Nn) / det, w22 = (g11 * Nn - g12 * M) / det;
   out.normal_u = -(w11 * s.du + w21 * s.dv);
   out.normal_v = -(w12 * s.du + w22 * s.dv);
-  if (!(len > 0.0) || !(det > 0.0) || !is_finite(out.normal_u) || !is_finite(out.normal_v))
+  if (!(len > 1e-14 * (g11 + g22)) || !(det > 0.0) || !is_finite(out.normal_u) || !is_finite(out.normal_v))
     out.normal_u = out.normal_v = Vec3{};
   return out;
 }

@@ -65,9 +65,9 @@ void check_model(const Model& m, const TriangleSoup& soup) {
       const std::string at = "face " + std::to_string(f) + " at " + format_point({l[0], l[1], l[2]});
       if (!is_finite(s.position) || !is_finite(s.du) || !is_finite(s.dv) || !is_finite(s.normal))
         fail("the surface is not finite at " + at);
-      // Not at the corners yet: a folded corner whose two edges are both creases has both
-      // boundary tangents on one crease line, a cusp without a tangent plane (zero normal).
-      if (l[0] < 1.0 && l[1] < 1.0 && l[2] < 1.0 && std::abs(norm(s.normal) - 1.0) > 1e-9)
+      // At the corners too: a folded corner whose two edges are creases has both boundary
+      // tangents on one crease line (a cusp), where the normal is the limit from inside.
+      if (std::abs(norm(s.normal) - 1.0) > 1e-9)
         fail("the surface normal " + format_point(s.normal) + " is not a unit vector at " + at);
     }
 }

@@ -39,6 +39,9 @@ struct GeodesicPath {
   double length_mesh = 0.0;     // length of the polyline on M
   double length_surface = 0.0;  // arc length travelled on M-hat (length_mesh for flat methods)
   std::size_t steps = 0;        // integration steps (png1) or faces crossed (straightest)
+  // png1: steps taken as a walk along the tangent because the sectional plane met no patch
+  // near the step's end (folded patches, creases the plane cannot cross); 0 on regular surfaces.
+  std::size_t fallback_steps = 0;
 };
 
 enum class Projection {
