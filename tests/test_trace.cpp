@@ -202,7 +202,9 @@ std::size_t check_path(const Model& m, const GeodesicPath& path, double length, 
       MESSAGE("invalid path: " << what << " (" << std::string(to_string(path.termination)) << ", " << path.points.size() << " points)");
   };
   if (path.points.empty()) fail("no points");
-  if (path.termination == Termination::degenerate && path.message.empty()) fail("degenerate without a message");
+  // Degenerate endings are for degenerate input only (check_surface_point etc. reject it first):
+  // on every mesh here, wild file normals included, each step is found or walked.
+  if (path.termination == Termination::degenerate) fail("degenerate: " + path.message);
   if (!(path.length_surface <= length * (1 + 1e-9))) fail("surface length beyond the requested length");
   // The polyline on M follows the M-hat curve: no detours (measured ratios stay within 1 +- 0.05).
   if (path.termination != Termination::degenerate && !(path.length_mesh <= 1.2 * path.length_surface + 2 * h))
@@ -246,7 +248,7 @@ std::size_t check_path(const Model& m, const GeodesicPath& path, double length, 
 // Random seeds on vertices, edges and faces, random directions, lengths up to `max_lengths`
 // times the bounding-box diagonal; returns the number of invalid paths.
 std::size_t random_traces(const Model& m, int count, double max_lengths, double step_in_h, unsigned rng_seed,
-                          std::size_t* boundary = nullptr) {
+                          std::size_t* boundary = nullptr, std::size_t* fallback_steps = nullptr) {
   std::mt19937 rng(rng_seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const MeshStats s = compute_stats(m.mesh);
@@ -270,6 +272,7 @@ std::size_t random_traces(const Model& m, int count, double max_lengths, double 
     const std::size_t bad = check_path(m, path, length, diag, s.mean_edge_length);
     invalid += bad > 0;
     if (boundary) *boundary += path.termination == Termination::boundary;
+    if (fallback_steps) *fallback_steps += path.fallback_steps;
   }
   return invalid;
 }
@@ -296,6 +299,64 @@ TEST_CASE("every real mesh: random seeds on vertices, edges and faces, all direc
     const Model m = load_model(test::shared_mesh(file), {.split_nonmanifold = true});
     CHECK(random_traces(m, 24, 2.0, 0.5, 7) == 0);
   }
+}
+
+TEST_CASE("the walk fallback: never on regular surfaces, and it carries paths through wild file normals") {
+  // Regular surfaces: exact normals on the sphere and torus, Voronoi normals on spot; steps from
+  // h/64 to 2h. Every step is a section (fallback_steps counts the others).
+  for (const double step : {1.0 / 64, 0.25, 1.0, 2.0}) {
+    CAPTURE(step);
+    std::size_t walks = 0;
+    CHECK(random_traces(exact(make_icosphere(3)), 30, 3.0, step, 11, nullptr, &walks) == 0);
+    CHECK(random_traces(exact(make_torus(30, 20, 3.0, 1.0)), 30, 3.0, step, 12, nullptr, &walks) == 0);
+    CHECK(random_traces(load_model(test::shared_mesh("spot_low_resolution.obj")), 30, 3.0, step, 13, nullptr, &walks) == 0);
+    CHECK(walks == 0);
+  }
+  // Paths that ended degenerate, or took detours on M, before this fallback and the checks on the
+  // section's branch (bench_robust's failing cases of 2026-12-12; see bench/README.md).
+  struct Case {
+    const char* mesh;
+    const char* seed;
+    double angle, length, step;
+    bool adaptive, parametric;
+  };
+  const Case cases[] = {
+      // hops to and fro across an edge of a patch over wild normals (wingnut's file normals)
+      {"wingnut.obj", "e:711,2761:0.15582808509502799", 57.392643725448671, 85.423104004300342, 0.016175148258263654, false, false},
+      // a face whose three file normals all lean more than 100 degrees from it: a fold line
+      // where the chart degenerates (the walk goes on in the flat face's chart)
+      {"nefertiti-lowres.obj", "e:30873,32270:0.79616820020860934", 89.686531500595152, 4498.5840627512916, 1.0081131686056397, true, false},
+      // a step longer than a thin wing is thick: the chord met on the far side, then back
+      {"wingnut.obj", "f:5740:0.11764030427224614,0.32843037431824451,0.55392932140950935", 67.864683992762423, 50.213597199417585,
+       0.15645798930896462, false, false},
+      // a vertex seed whose wedges do not cover the direction
+      {"wingnut.obj", "v:551", 254.65457531661562, 27.550839064214269, 0.21197686350917866, false, false},
+      // Newton's iterates wandering round a vertex: the chain of faces left the line on M
+      {"spot_low_resolution.obj", "v:722", 256.2624739804325, 26.299637001294496, 0.13048743862562356, true, false},
+      {"fandisk.obj", "f:7660:0.13483736098784516,0.68574162457796106,0.17942101443419378", 156.02846366118123, 1.0871206788957999,
+       0.1489063514162266, false, false},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(std::string(c.mesh));
+    CAPTURE(std::string(c.seed));
+    const Model m = load_model(test::shared_mesh(c.mesh), {.split_nonmanifold = true});
+    const SurfacePoint p = resolve_seed(m, parse_seed(c.seed));
+    TraceOptions o{.length = c.length, .step = c.step, .adaptive = c.adaptive, .max_steps = 1000};
+    if (c.parametric) o.projection = Projection::parametric;
+    const GeodesicPath path = trace(m, Method::png1, p, direction_at_angle(m, p, c.angle), o);
+    const MeshStats st = compute_stats(m.mesh);
+    CHECK(check_path(m, path, c.length, norm(st.bbox_max - st.bbox_min), st.mean_edge_length) == 0);
+    CHECK(path.fallback_steps <= 5);
+  }
+  // Steps of 1.7h on the Klein bottle's tight neck: Newton met the plane on the tube's far side
+  // (a solution more than delta / 2 from the predicted point is refused and the step halved).
+  const Model klein = make_model(make_klein_bottle(60, 24));
+  const SurfacePoint p{Face{1287}, {0.40615015281412659, 0.031268959400270635, 0.56258088778560278}};
+  const GeodesicPath path = trace(klein, Method::png1, p, {-0.76594482303974087, 0.59213240803914502, 0.25041513414405209},
+                                  {.length = 10.64992625984139, .step = 0.7082618296308969, .projection = Projection::parametric});
+  const MeshStats st = compute_stats(klein.mesh);
+  CHECK(check_path(klein, path, 10.64992625984139, norm(st.bbox_max - st.bbox_min), st.mean_edge_length) == 0);
+  CHECK(path.fallback_steps == 0);
 }
 
 TEST_CASE("a path reaching the boundary stops exactly on a boundary edge") {

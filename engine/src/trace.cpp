@@ -209,6 +209,9 @@ class Png1Tracer {
   const Model& model_;
   mutable std::vector<Face> fan_, between_;  // scratch of connect()
   mutable std::vector<SurfacePoint> hop_crossings_;  // scratch of walk()
+  // newton()'s check of the solution against the prediction; off for the last try of a step,
+  // at the shortest length, where a bend tighter than delta / 32 turns the chord away from it.
+  bool branch_check_ = true;
   mutable std::vector<Placed> placed_;
   mutable std::vector<Laid> laid_, relaid_;
   mutable std::vector<Face> rewalked_;
@@ -664,7 +667,10 @@ Png1Tracer::Section Png1Tracer::section(SurfacePoint& at, const SurfaceSample& s
   // both send the aim across it), or Newton fails from their guess, start again from the walk of
   // delta along t.
   const SurfacePoint origin = at;
-  const Vec3 aim = x + delta * t + (0.5 * delta * delta) * bend;
+  // (The bend's term is held to delta / 4: where |k_n| delta > 1/2 the prediction is no better
+  // than first order, and a curvature spike at a vertex must not aim the guess off the surface.)
+  const double bent = 0.5 * delta * delta * norm(bend);
+  const Vec3 aim = x + delta * t + (0.5 * delta * delta * std::min(1.0, 0.25 * delta / std::max(bent, 1e-300))) * bend;
   bool walked = false;
   for (int hop = 0;; ++hop) {
     if (hop == 64) {
@@ -716,7 +722,7 @@ Png1Tracer::Section Png1Tracer::newton(SurfacePoint& at, const Vec3& x, const Ve
     // Converged to round-off: coordinates of size |x| carry errors of ~1e-16 |x|.
     const double scale = norm(x) + delta;
     if (std::abs(f1) <= 1e-14 * scale && std::abs(f2) <= 4e-15 * scale * delta) {
-      if (!(dot(r, t) > 0.0) || !(norm2(r - expect) <= 0.25 * delta * delta)) return Section::failed;
+      if (!(dot(r, t) > 0.0) || !(!branch_check_ || norm2(r - expect) <= 0.25 * delta * delta)) return Section::failed;
       if (crossings) drop_detours(*crossings, first_crossing, at.face);
       return Section::ok;
     }
@@ -731,7 +737,7 @@ Png1Tracer::Section Png1Tracer::newton(SurfacePoint& at, const Vec3& x, const Ve
     // Newton converges quadratically: after a correction this small the residual is far below
     // round-off, so take it without evaluating again (when it stays in the face).
     if (std::abs(du) + std::abs(dv) < 1e-9 && std::min({target[0], target[1], target[2]}) >= 0.0 && dot(r, t) > 0.0 &&
-        norm2(r - expect) <= 0.25 * delta * delta) {
+        (!branch_check_ || norm2(r - expect) <= 0.25 * delta * delta)) {
       at.bary = target;
       if (crossings) drop_detours(*crossings, first_crossing, at.face);
       return Section::ok;
@@ -852,7 +858,8 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
       return !(dot(moved, normalize(along)) < 0.5);
     };
     const double step = delta;
-    for (int attempt = 0; attempt < 6; ++attempt, delta *= 0.5) {
+    for (int attempt = 0; attempt < 7; ++attempt, delta *= attempt < 6 ? 0.5 : 1.0) {
+      branch_check_ = attempt < 6;
       crossings.clear();
       full = at;
       status = section(full, shape.sample, x, t, b, v1, chord(delta), &crossings);
@@ -873,6 +880,7 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
       }
       status = Section::failed;
     }
+    branch_check_ = true;
     // No step found at any of those lengths (the plane meets no patch near x at chord delta: a
     // folded patch, a crease it cannot cross, a bend far tighter than delta): take the step as a
     // walk along t instead, its tangent carried along the walk, and count it.
