@@ -46,6 +46,7 @@ nlohmann::json path_json(const OutputInfo& info, const TracedPath& t) {
                       {"length_mesh", t.path.length_mesh},
                       {"length_surface", t.path.length_surface},
                       {"steps", t.path.steps},
+                      {"fallback_steps", t.path.fallback_steps},
                       {"points", std::move(points)}};
   if (!t.path.message.empty()) j["message"] = t.path.message;
   return j;
