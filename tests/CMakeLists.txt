@@ -34,14 +34,11 @@ doctest_discover_tests(geotrace_tests)
 
 
 # bench/bench_robust's quick run (issue 8): random traces on every mesh, both methods, every path
-# checked; fails on any failure but two known png1 ones, still counted and printed
-# (bench/README.md): degenerate endings (the tracer gives up on some meshes with creases and
-# folded corners) and bounces (at steps above h/4 a path may get stuck turning back and forth).
-# Drop the --allow flags once the tracer has neither. Fewer traces under sanitizers (~10x slower).
+# checked; fails on any failure of any kind. Fewer traces under sanitizers (~10x slower).
 if(GEOTRACE_SANITIZE)
   set(robust_quick_traces 40)
 else()
   set(robust_quick_traces 150)
 endif()
-add_test(NAME bench_robust_quick COMMAND bench_robust --quick --traces ${robust_quick_traces} --allow degenerate --allow bounce)
+add_test(NAME bench_robust_quick COMMAND bench_robust --quick --traces ${robust_quick_traces})
 set_tests_properties(bench_robust_quick PROPERTIES LABELS robust TIMEOUT 900)
