@@ -662,24 +662,27 @@ Png1Tracer::Section Png1Tracer::section(SurfacePoint& at, const SurfaceSample& s
                                         std::vector<SurfacePoint>* crossings) const {
   const std::size_t first_crossing = crossings ? crossings->size() : 0;
   // Initial guess: walk the tangent displacement delta * t across the patches, a chart step at
-  // a time (each hop aims at x + delta t from where the last one stopped).
-  // Where the hops cycle (around a vertex, or to and fro across an edge whose two tangent planes
-  // both send the aim across it), or Newton fails from their guess, start again from the walk of
-  // delta along t.
+  // a time (each hop aims at x + delta t + delta^2 / 2 bend from where the last one stopped; the
+  // bend's term held to delta / 4: where |k_n| delta > 1/2 the prediction is no better than first
+  // order, and a curvature spike at a vertex must not aim the guess off the surface). Where the
+  // hops cycle (around a vertex, or to and fro across an edge whose two tangent planes both send
+  // the aim across it), or Newton fails from their guess, start again from the walk of delta
+  // along t.
   const SurfacePoint origin = at;
-  // (The bend's term is held to delta / 4: where |k_n| delta > 1/2 the prediction is no better
-  // than first order, and a curvature spike at a vertex must not aim the guess off the surface.)
   const double bent = 0.5 * delta * delta * norm(bend);
   const Vec3 aim = x + delta * t + (0.5 * delta * delta * std::min(1.0, 0.25 * delta / std::max(bent, 1e-300))) * bend;
+  auto walk_guess = [&] {
+    at = origin;
+    if (crossings) crossings->resize(first_crossing);
+    SurfaceSample s = start;
+    Vec3 w = t;
+    bool left = false;
+    walk(at, s, w, delta, crossings, left);
+  };
   bool walked = false;
   for (int hop = 0;; ++hop) {
     if (hop == 64) {
-      at = origin;
-      if (crossings) crossings->resize(first_crossing);
-      SurfaceSample s = start;
-      Vec3 w = t;
-      bool left = false;
-      walk(at, s, w, delta, crossings, left);
+      walk_guess();
       walked = true;
       break;
     }
@@ -692,12 +695,7 @@ Png1Tracer::Section Png1Tracer::section(SurfacePoint& at, const SurfaceSample& s
   }
   const Section solved = newton(at, x, t, b, aim - x, delta, crossings, first_crossing);
   if (solved != Section::failed || walked) return solved;
-  at = origin;
-  if (crossings) crossings->resize(first_crossing);
-  SurfaceSample s = start;
-  Vec3 w = t;
-  bool left = false;
-  walk(at, s, w, delta, crossings, left);
+  walk_guess();
   return newton(at, x, t, b, aim - x, delta, crossings, first_crossing);
 }
 
