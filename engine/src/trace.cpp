@@ -773,11 +773,20 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
   const Vec3* surface_point = nullptr;
   auto push = [&](const SurfacePoint& p, bool crossing) {
     const Vec3 flat = mesh_.position(p);
+    const Vec3 on_surface = crossing || !surface_point ? surface_.position(p.face, p.bary) : *surface_point;
     if (!path.points.empty()) {
-      if (flat == path.points.back().xyz) return;  // the same point again (a vertex passed)
+      // The same point again (a vertex passed, or a step ending exactly on the edge just
+      // crossed): one point. A step point coinciding with a crossing makes it a step point (its
+      // M-hat point the step's), in the crossing's face, which the point before shares.
+      if (flat == path.points.back().xyz) {
+        if (!crossing && path.points.back().crossing) {
+          path.points.back().crossing = false;
+          path.points.back().surface_xyz = on_surface;
+        }
+        return;
+      }
       path.length_mesh += norm(flat - path.points.back().xyz);
     }
-    const Vec3 on_surface = crossing || !surface_point ? surface_.position(p.face, p.bary) : *surface_point;
     path.points.push_back({p, flat, on_surface, crossing});
   };
   // A point per step plus the edge crossings between (about one in three steps at h/16).
