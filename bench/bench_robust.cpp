@@ -35,7 +35,9 @@
 //              projection), the adaptive step with probability 1/8.
 // Every trace runs with TraceOptions::max_steps = the cap (max steps for png1, max faces for
 // straightest, whose steps are faces crossed), so the run is bounded; a path stopped there ends
-// with Termination::max_steps, a valid ending counted apart.
+// with Termination::max_steps, a valid ending counted apart. Also counted apart: png1's fallback
+// steps (GeodesicPath::fallback_steps, walks where no sectional step was found), per mesh and
+// method, with the number of traces that took any.
 //
 // The checks (each failing trace is counted once per kind it fails):
 //   exception          trace() threw: the inputs are valid, so it must not
