@@ -346,20 +346,40 @@ SurfaceSample Png1Surface::eval(Face f, const std::array<double, 3>& bary) const
   return out;
 }
 
+namespace {
+
+// v scaled to a largest component of 1 (zero if v is zero or not finite): cross products and
+// norms of such vectors neither overflow nor underflow.
+Vec3 rescaled(const Vec3& v) {
+  const double m = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+  return m > 0.0 && std::isfinite(m) ? v / m : Vec3{};
+}
+
+// The unit normal of the plane of a and b, or zero where they are (nearly) parallel.
+Vec3 plane_normal(const Vec3& a, const Vec3& b) {
+  const Vec3 u = rescaled(a), w = rescaled(b), n = cross(u, w);
+  const double len = norm(n);
+  return len > 1e-14 * norm(u) * norm(w) && std::isfinite(len) ? n / len : Vec3{};
+}
+
+}  // namespace
+
 Vec3 Png1Surface::unit_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv) const noexcept {
   const Patch& p = patches_[f.idx()];
   const Vec3 n = cross(du, dv);
   const double len = norm(n), scale = norm2(du) + norm2(dv);
-  if (len > 1e-14 * scale) return p.orientation * (n / len);
+  if (len > 1e-14 * scale && std::isfinite(len) && std::isfinite(scale)) return p.orientation * (n / len);
+  // Rescaled (tangent vectors too large or too small to square), then inside the face.
+  Vec3 m = plane_normal(du, dv);
   for (const double k : {1e-7, 1e-5, 1e-3}) {
+    if (norm2(m) > 0.0) return p.orientation * m;
     const std::array<double, 3> in{(1 - k) * l[0] + k / 3, (1 - k) * l[1] + k / 3, (1 - k) * l[2] + k / 3};
     const Jet<Vec3> j = patch_jet<1>(p.corner, p.a, p.b, in);
-    const Vec3 m = cross(j.d[1] - j.d[0], j.d[2] - j.d[0]);
-    const double mlen = norm(m), mscale = norm2(j.d[1] - j.d[0]) + norm2(j.d[2] - j.d[0]);
-    if (mlen > 1e-14 * mscale && is_finite(m)) return p.orientation * (m / mlen);
+    m = plane_normal(j.d[1] - j.d[0], j.d[2] - j.d[0]);
   }
-  const Vec3 flat = cross(p.corner[1] - p.corner[0], p.corner[2] - p.corner[0]);
-  return norm(flat) > 0.0 ? p.orientation * normalize(flat) : Vec3{0.0, 0.0, 1.0};
+  if (norm2(m) > 0.0) return p.orientation * m;
+  const Vec3 flat = plane_normal(p.corner[1] - p.corner[0], p.corner[2] - p.corner[0]);
+  return norm2(flat) > 0.0 ? p.orientation * flat : Vec3{0.0, 0.0, 1.0};
 }
 
 Vec3 Png1Surface::position(Face f, const std::array<double, 3>& bary) const noexcept {
