@@ -318,32 +318,31 @@ TEST_CASE("the walk fallback: never on regular surfaces, and it carries paths th
     const char* mesh;
     const char* seed;
     double angle, length, step;
-    bool adaptive, parametric;
+    bool adaptive;
   };
   const Case cases[] = {
       // hops to and fro across an edge of a patch over wild normals (wingnut's file normals)
-      {"wingnut.obj", "e:711,2761:0.15582808509502799", 57.392643725448671, 85.423104004300342, 0.016175148258263654, false, false},
+      {"wingnut.obj", "e:711,2761:0.15582808509502799", 57.392643725448671, 85.423104004300342, 0.016175148258263654, false},
       // a face whose three file normals all lean more than 100 degrees from it: a fold line
       // where the chart degenerates (the walk goes on in the flat face's chart)
-      {"nefertiti-lowres.obj", "e:30873,32270:0.79616820020860934", 89.686531500595152, 4498.5840627512916, 1.0081131686056397, true, false},
+      {"nefertiti-lowres.obj", "e:30873,32270:0.79616820020860934", 89.686531500595152, 4498.5840627512916, 1.0081131686056397, true},
       // a step longer than a thin wing is thick: the chord met on the far side, then back
       {"wingnut.obj", "f:5740:0.11764030427224614,0.32843037431824451,0.55392932140950935", 67.864683992762423, 50.213597199417585,
-       0.15645798930896462, false, false},
+       0.15645798930896462, false},
       // a vertex seed whose wedges do not cover the direction
-      {"wingnut.obj", "v:551", 254.65457531661562, 27.550839064214269, 0.21197686350917866, false, false},
+      {"wingnut.obj", "v:551", 254.65457531661562, 27.550839064214269, 0.21197686350917866, false},
       // Newton's iterates wandering round a vertex: the chain of faces left the line on M
-      {"spot_low_resolution.obj", "v:722", 256.2624739804325, 26.299637001294496, 0.13048743862562356, true, false},
+      {"spot_low_resolution.obj", "v:722", 256.2624739804325, 26.299637001294496, 0.13048743862562356, true},
       {"fandisk.obj", "f:7660:0.13483736098784516,0.68574162457796106,0.17942101443419378", 156.02846366118123, 1.0871206788957999,
-       0.1489063514162266, false, false},
+       0.1489063514162266, false},
   };
   for (const Case& c : cases) {
     CAPTURE(std::string(c.mesh));
     CAPTURE(std::string(c.seed));
     const Model m = load_model(test::shared_mesh(c.mesh), {.split_nonmanifold = true});
     const SurfacePoint p = resolve_seed(m, parse_seed(c.seed));
-    TraceOptions o{.length = c.length, .step = c.step, .adaptive = c.adaptive, .max_steps = 1000};
-    if (c.parametric) o.projection = Projection::parametric;
-    const GeodesicPath path = trace(m, Method::png1, p, direction_at_angle(m, p, c.angle), o);
+    const GeodesicPath path = trace(m, Method::png1, p, direction_at_angle(m, p, c.angle),
+                                    {.length = c.length, .step = c.step, .adaptive = c.adaptive, .max_steps = 1000});
     const MeshStats st = compute_stats(m.mesh);
     CHECK(check_path(m, path, c.length, norm(st.bbox_max - st.bbox_min), st.mean_edge_length) == 0);
     CHECK(path.fallback_steps <= 5);

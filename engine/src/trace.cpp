@@ -63,6 +63,20 @@ int shared_vertices(const HalfedgeMesh& mesh, Face f, Face g, Vertex out[3]) {
   return n;
 }
 
+// The halfedge of face f along its edge opposite corner k (it runs between corners k + 1 and
+// k + 2, either way round).
+Halfedge edge_opposite(const HalfedgeMesh& mesh, Face f, int k) {
+  const auto& c = mesh.corners(f);
+  const Vertex a = c[(k + 1) % 3], b = c[(k + 2) % 3];
+  Halfedge h;
+  for (int i = 0; i < 3; ++i) {
+    const Halfedge hi = mesh.corner_halfedge(f, i);
+    const Vertex t0 = mesh.tail(hi), t1 = mesh.tip(hi);
+    if ((t0 == a && t1 == b) || (t0 == b && t1 == a)) h = hi;
+  }
+  return h;
+}
+
 int corner_of(const HalfedgeMesh& mesh, Face f, Vertex v) {
   const auto& c = mesh.corners(f);
   return c[0] == v ? 0 : (c[1] == v ? 1 : 2);
@@ -101,14 +115,17 @@ class Png1Tracer {
   // `bend` is the curve's curvature vector at x (k_n N): the first guess aims at
   // x + delta t + delta^2 / 2 bend, a second-order prediction of the geodesic.
   // `start` is the sample at `at` (the step's start point, already evaluated).
+  // `branch_check`: newton()'s check of the solution against the prediction; off for the last
+  // try of a step, at the shortest length, where a bend tighter than delta / 32 turns the chord
+  // away from it.
   Section section(SurfacePoint& at, const SurfaceSample& start, const Vec3& x, const Vec3& t, const Vec3& b,
-                  const Vec3& bend, double delta, std::vector<SurfacePoint>* crossings) const;
+                  const Vec3& bend, double delta, std::vector<SurfacePoint>* crossings, bool branch_check = true) const;
 
   // Newton's iteration for section() from its first guess `at`.
-  // A solution farther than delta / 2 from the prediction x + `expect` is another branch of the
-  // plane's section (a fold of M-hat, the other side of a thin tube) or a step far too long for
-  // the curvature there: it fails, and the caller halves the step.
-  Section newton(SurfacePoint& at, const Vec3& x, const Vec3& t, const Vec3& b, const Vec3& expect, double delta,
+  // A solution farther than delta / 2 from the prediction x + *expect (when given) is another
+  // branch of the plane's section (a fold of M-hat, the other side of a thin tube) or a step far
+  // too long for the curvature there: it fails, and the caller halves the step.
+  Section newton(SurfacePoint& at, const Vec3& x, const Vec3& t, const Vec3& b, const Vec3* expect, double delta,
                  std::vector<SurfacePoint>* crossings, std::size_t first_crossing) const;
 
   // Moves `at` towards `target` (barycentrics of at.face). Stops at the first edge crossed and
@@ -177,12 +194,7 @@ class Png1Tracer {
       for (int k = 0; k < 3; ++k)
         if (c.bary[k] == 0.0) zero = k, ++zeros;
       if (zeros != 1) return true;
-      // The edge opposite corner `zero`, which runs from corner zero + 1 to zero + 2.
-      const Halfedge h = mesh_.corner_halfedge(c.face, (zero + 1) % 3);
-      const Halfedge g = mesh_.corner_halfedge(c.face, (zero + 2) % 3);
-      const Vertex u = mesh_.corners(c.face)[(zero + 1) % 3], w = mesh_.corners(c.face)[(zero + 2) % 3];
-      const Halfedge e = (mesh_.tail(h) == u && mesh_.tip(h) == w) || (mesh_.tail(h) == w && mesh_.tip(h) == u) ? h : g;
-      if (mesh_.twisted(HalfedgeMesh::edge(e))) sign = -sign;
+      if (mesh_.twisted(HalfedgeMesh::edge(edge_opposite(mesh_, c.face, zero)))) sign = -sign;
     }
     return sign * dot(n, n_end) >= -0.5;
   }
@@ -209,9 +221,6 @@ class Png1Tracer {
   const Model& model_;
   mutable std::vector<Face> fan_, between_;  // scratch of connect()
   mutable std::vector<SurfacePoint> hop_crossings_;  // scratch of walk()
-  // newton()'s check of the solution against the prediction; off for the last try of a step,
-  // at the shortest length, where a bend tighter than delta / 32 turns the chord away from it.
-  bool branch_check_ = true;
   mutable std::vector<Placed> placed_;
   mutable std::vector<Laid> laid_, relaid_;
   mutable std::vector<Face> rewalked_;
@@ -580,13 +589,7 @@ bool Png1Tracer::advance(SurfacePoint& at, const Bary& target, std::vector<Surfa
     return true;
   }
   // Through the edge opposite corner k_exit.
-  const Vertex va = corners[(k_exit + 1) % 3], vb = corners[(k_exit + 2) % 3];
-  Halfedge h;
-  for (int i = 0; i < 3; ++i) {
-    const Halfedge hi = mesh_.corner_halfedge(f, i);
-    const Vertex t0 = mesh_.tail(hi), t1 = mesh_.tip(hi);
-    if ((t0 == va && t1 == vb) || (t0 == vb && t1 == va)) h = hi;
-  }
+  const Halfedge h = edge_opposite(mesh_, f, k_exit);
   at.bary = q;
   if (mesh_.is_exterior(HalfedgeMesh::twin(h))) return false;
   if (crossings) crossings->push_back(at);
@@ -607,12 +610,11 @@ double Png1Tracer::walk(SurfacePoint& at, SurfaceSample& s, Vec3& w, double leng
       d1[c] = d2[c] = -1.0;
       d1[(c + 1) % 3] = 1.0;
       d2[(c + 2) % 3] = 1.0;
-      const Vec3 e1 = normalize(chart_vector(s, d1)), e2 = normalize(chart_vector(s, d2));
-      const Bary in = chart_displacement(s, w);
+      const Vec3 e1 = chart_vector(s, d1), e2 = chart_vector(s, d2);
+      const Bary in = chart_displacement(s, w);  // w = in[c + 1] e1 + in[c + 2] e2
       if (in[(c + 1) % 3] >= 0.0 && in[(c + 2) % 3] >= 0.0) break;
-      const Vec3 inside = normalize(std::max(in[(c + 1) % 3], 0.0) * norm(chart_vector(s, d1)) * e1 +
-                                    std::max(in[(c + 2) % 3], 0.0) * norm(chart_vector(s, d2)) * e2);
-      w = norm(inside) > 0.0 ? inside : normalize(e1 + e2);
+      const Vec3 inside = normalize(std::max(in[(c + 1) % 3], 0.0) * e1 + std::max(in[(c + 2) % 3], 0.0) * e2);
+      w = norm(inside) > 0.0 ? inside : normalize(normalize(e1) + normalize(e2));
     }
     Bary d = chart_displacement(s, (length - walked) * w);
     if (d[1] == 0.0 && d[2] == 0.0) {  // a degenerate chart (a fold line of the patch): the flat face's
@@ -631,26 +633,21 @@ double Png1Tracer::walk(SurfacePoint& at, SurfaceSample& s, Vec3& w, double leng
     if (crossings) crossings->insert(crossings->end(), hop_crossings_.begin(), hop_crossings_.end());
     const SurfaceSample next = surface_.eval(at);
     walked += norm(next.position - before);
-    if (at.face != from) {
-      int zeros = 0, k = 0;
-      for (int i = 0; i < 3; ++i)
-        if (at.bary[i] <= 0.0) ++zeros, k = i;
-      Vec3 carried = tangential(w, next.normal);
-      if (zeros == 1) {  // across the edge opposite corner k: unfold about the edge curve
-        Bary along{0.0, 0.0, 0.0};
-        along[(k + 1) % 3] = -1.0;
-        along[(k + 2) % 3] = 1.0;
-        const Vec3 e = normalize(chart_vector(next, along));
-        Vec3 m = normalize(cross(next.normal, e));
-        if (chart_displacement(next, m)[k] < 0.0) m = -m;  // into the new face
-        const double a = std::clamp(dot(w, e), -1.0, 1.0);
-        carried = a * e + std::sqrt(1.0 - a * a) * m;
-      }
-      if (is_finite(carried) && norm(carried) > 0.0) w = normalize(carried);
-    } else {
-      const Vec3 carried = tangential(w, next.normal);
-      if (is_finite(carried) && norm(carried) > 0.0) w = normalize(carried);
+    Vec3 carried = tangential(w, next.normal);
+    int zeros = 0, k = 0;
+    for (int i = 0; i < 3; ++i)
+      if (at.bary[i] <= 0.0) ++zeros, k = i;
+    if (at.face != from && zeros == 1) {  // across the edge opposite corner k: unfold about the edge curve
+      Bary along{0.0, 0.0, 0.0};
+      along[(k + 1) % 3] = -1.0;
+      along[(k + 2) % 3] = 1.0;
+      const Vec3 e = normalize(chart_vector(next, along));
+      Vec3 m = normalize(cross(next.normal, e));
+      if (chart_displacement(next, m)[k] < 0.0) m = -m;  // into the new face
+      const double a = std::clamp(dot(w, e), -1.0, 1.0);
+      carried = a * e + std::sqrt(1.0 - a * a) * m;
     }
+    if (is_finite(carried) && norm(carried) > 0.0) w = normalize(carried);
     s = next;
     if (left || stays) break;
   }
@@ -659,7 +656,7 @@ double Png1Tracer::walk(SurfacePoint& at, SurfaceSample& s, Vec3& w, double leng
 
 Png1Tracer::Section Png1Tracer::section(SurfacePoint& at, const SurfaceSample& start, const Vec3& x, const Vec3& t,
                                         const Vec3& b, const Vec3& bend, double delta,
-                                        std::vector<SurfacePoint>* crossings) const {
+                                        std::vector<SurfacePoint>* crossings, bool branch_check) const {
   const std::size_t first_crossing = crossings ? crossings->size() : 0;
   // Initial guess: walk the tangent displacement delta * t across the patches, a chart step at
   // a time (each hop aims at x + delta t + delta^2 / 2 bend from where the last one stopped; the
@@ -693,14 +690,17 @@ Png1Tracer::Section Png1Tracer::section(SurfacePoint& at, const SurfaceSample& s
     if (!advance(at, target, crossings)) return Section::boundary;
     if (stays) break;
   }
-  const Section solved = newton(at, x, t, b, aim - x, delta, crossings, first_crossing);
+  const Vec3 expect = aim - x;
+  const Vec3* check = branch_check ? &expect : nullptr;
+  const Section solved = newton(at, x, t, b, check, delta, crossings, first_crossing);
   if (solved != Section::failed || walked) return solved;
   walk_guess();
-  return newton(at, x, t, b, aim - x, delta, crossings, first_crossing);
+  return newton(at, x, t, b, check, delta, crossings, first_crossing);
 }
 
-Png1Tracer::Section Png1Tracer::newton(SurfacePoint& at, const Vec3& x, const Vec3& t, const Vec3& b, const Vec3& expect, double delta,
+Png1Tracer::Section Png1Tracer::newton(SurfacePoint& at, const Vec3& x, const Vec3& t, const Vec3& b, const Vec3* expect, double delta,
                                        std::vector<SurfacePoint>* crossings, std::size_t first_crossing) const {
+  auto on_branch = [&](const Vec3& r) { return !expect || norm2(r - *expect) <= 0.25 * delta * delta; };
   int boundary_hits = 0;
   // Newton's first iteration in a face evaluates the patch with its derivatives; later ones in
   // the same face only its position, keeping that Jacobian (the chord method): the iterates move
@@ -720,7 +720,7 @@ Png1Tracer::Section Png1Tracer::newton(SurfacePoint& at, const Vec3& x, const Ve
     // Converged to round-off: coordinates of size |x| carry errors of ~1e-16 |x|.
     const double scale = norm(x) + delta;
     if (std::abs(f1) <= 1e-14 * scale && std::abs(f2) <= 4e-15 * scale * delta) {
-      if (!(dot(r, t) > 0.0) || !(!branch_check_ || norm2(r - expect) <= 0.25 * delta * delta)) return Section::failed;
+      if (!(dot(r, t) > 0.0) || !on_branch(r)) return Section::failed;
       if (crossings) drop_detours(*crossings, first_crossing, at.face);
       return Section::ok;
     }
@@ -735,7 +735,7 @@ Png1Tracer::Section Png1Tracer::newton(SurfacePoint& at, const Vec3& x, const Ve
     // Newton converges quadratically: after a correction this small the residual is far below
     // round-off, so take it without evaluating again (when it stays in the face).
     if (std::abs(du) + std::abs(dv) < 1e-9 && std::min({target[0], target[1], target[2]}) >= 0.0 && dot(r, t) > 0.0 &&
-        (!branch_check_ || norm2(r - expect) <= 0.25 * delta * delta)) {
+        on_branch(r)) {
       at.bary = target;
       if (crossings) drop_detours(*crossings, first_crossing, at.face);
       return Section::ok;
@@ -866,10 +866,10 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
     };
     const double step = delta;
     for (int attempt = 0; attempt < 7; ++attempt, delta *= attempt < 6 ? 0.5 : 1.0) {
-      branch_check_ = attempt < 6;
+      const bool branch_check = attempt < 6;
       crossings.clear();
       full = at;
-      status = section(full, shape.sample, x, t, b, v1, chord(delta), &crossings);
+      status = section(full, shape.sample, x, t, b, v1, chord(delta), &crossings, branch_check);
       // A boundary point beyond the chord delta is not where the plane leaves the mesh (its curve
       // passes chord delta first): the iteration went astray, retry like a failure.
       if (status == Section::boundary && norm(surface_.position(full.face, full.bary) - x) > delta)
@@ -881,13 +881,12 @@ GeodesicPath Png1Tracer::run(const SurfacePoint& start, const Vec3& direction) {
         bool middle = straight || midpoint_in_face(at, shape.sample, t, full, end.sample, b, delta, half);
         if (!middle) {
           half = at;
-          middle = section(half, shape.sample, x, t, b, v1, chord(0.5 * delta), nullptr) == Section::ok;
+          middle = section(half, shape.sample, x, t, b, v1, chord(0.5 * delta), nullptr, branch_check) == Section::ok;
         }
         if (middle && advance_tangent(delta)) break;
       }
       status = Section::failed;
     }
-    branch_check_ = true;
     // No step found at any of those lengths (the plane meets no patch near x at chord delta: a
     // folded patch, a crease it cannot cross, a bend far tighter than delta): take the step as a
     // walk along t instead, its tangent carried along the walk, and count it.

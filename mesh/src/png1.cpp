@@ -342,7 +342,7 @@ SurfaceSample Png1Surface::eval(Face f, const std::array<double, 3>& bary) const
   out.position = j.S;
   out.du = j.d[1] - j.d[0];
   out.dv = j.d[2] - j.d[0];
-  out.normal = unit_normal(f, bary, out.du, out.dv);
+  out.normal = unit_normal(f, bary, out.du, out.dv, cross(out.du, out.dv));
   return out;
 }
 
@@ -364,9 +364,9 @@ Vec3 plane_normal(const Vec3& a, const Vec3& b) {
 
 }  // namespace
 
-Vec3 Png1Surface::unit_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv) const noexcept {
+Vec3 Png1Surface::unit_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv,
+                              const Vec3& n) const noexcept {
   const Patch& p = patches_[f.idx()];
-  const Vec3 n = cross(du, dv);
   const double len = norm(n), scale = norm2(du) + norm2(dv);
   if (len > 1e-14 * scale && std::isfinite(len) && std::isfinite(scale)) return p.orientation * (n / len);
   // Rescaled (tangent vectors too large or too small to square), then inside the face.
@@ -403,7 +403,7 @@ Png1Surface::ShapeSample Png1Surface::shape(Face f, const std::array<double, 3>&
   s.dv = j.d[2] - j.d[0];
   const Vec3 n = cross(s.du, s.dv);
   const double len = norm(n);
-  s.normal = unit_normal(f, l, s.du, s.dv);
+  s.normal = unit_normal(f, l, s.du, s.dv, n);
   const Vec3& N = s.normal;
   PatchData<double> along;
   for (int i = 0; i < 3; ++i) {

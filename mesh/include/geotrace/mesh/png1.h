@@ -115,11 +115,11 @@ class Png1Surface {
   };
   static Patch* allocate_patches(std::size_t n);
   ShapeSample shape_by_differences(Face f, const std::array<double, 3>& l) const noexcept;
-  // The unit normal for the tangent vectors du, dv at l: their cross product, or where they are
+  // The unit normal for the tangent vectors du, dv at l: their cross product n, or where they are
   // parallel (a cusp: the corner of a folded panel whose two edges are creases along one line,
   // or a fold line of a patch over wild normals) its limit from inside the face, approached
   // toward the centroid, else the flat face's normal. Never zero.
-  Vec3 unit_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv) const noexcept;
+  Vec3 unit_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv, const Vec3& n) const noexcept;
   std::unique_ptr<Patch[], FreePatches> patches_;
   std::size_t face_count_ = 0;
   SurfaceKind kind_ = SurfaceKind::png1;
