@@ -24,7 +24,9 @@ class ExpmapCommand : public Command {
     expmap->add_option("--directions", directions_, "Radial geodesics")
         ->capture_default_str()
         ->check(CLI::Range(3, 1000000));
-    expmap->add_option("--step", step_, "Step: a multiple of h (0.0625h) or absolute")->capture_default_str();
+    expmap->add_option("--step", step_, "Step: auto, a multiple of h (0.0625h) or absolute")->capture_default_str();
+    expmap->add_option("--tolerance", tolerance_, "--step auto: local error bound of a step, a multiple of h or absolute")
+        ->capture_default_str();
     expmap->add_option("--method", method_, "png1 or straightest")->capture_default_str()->check(is_name_of<Method>());
     expmap->add_option("--out", out_, "Output OBJ: the mesh with vt = polar coordinates mapped to the plane")->required();
     return *expmap;
@@ -39,7 +41,7 @@ class ExpmapCommand : public Command {
     options.radius = radius_;
     options.directions = directions_;
     options.method = parse_enum<Method>(method_).value();
-    options.trace.step = parse_step(step_);
+    set_step(options.trace, step_, tolerance_);
     const ExpMap map = compute_expmap(model, start, options);
     write_file_atomically(out_, [&](std::ostream& o) { write_expmap_obj(o, model, map); });
   }
@@ -50,6 +52,7 @@ class ExpmapCommand : public Command {
   double radius_ = 0.0;
   int directions_ = 60;
   std::string step_ = "0.0625h";
+  std::string tolerance_ = default_tolerance_text();
   std::string method_ = "png1";
   std::string out_;
 };

@@ -11,6 +11,7 @@
 
 #include "geotrace/mesh/build.h"
 #include "geotrace/mesh/errors.h"
+#include "geotrace/mesh/format.h"
 #include "geotrace/mesh/normals.h"
 
 namespace geotrace::cli {
@@ -91,11 +92,30 @@ std::optional<Quantity> parse_quantity(const std::string& text, std::initializer
   return q;
 }
 
-Step parse_step(const std::string& text) {
+StepChoice parse_step(const std::string& text) {
+  if (text == "auto") return {StepControl::automatic, Step{}};
   const std::optional<Quantity> q = parse_quantity(text, {"h"});
-  if (!q) throw InputError("--step '" + text + "': expected a number, optionally followed by h");
+  if (!q) throw InputError("--step '" + text + "': expected auto or a number, optionally followed by h");
   if (!(q->value > 0.0)) throw InputError("--step must be positive, got '" + text + "'");
-  return q->unit == "h" ? Step::relative(q->value) : Step::absolute(q->value);
+  return {StepControl::fixed, q->unit == "h" ? Step::relative(q->value) : Step::absolute(q->value)};
+}
+
+Length parse_tolerance(const std::string& text) {
+  const std::optional<Quantity> q = parse_quantity(text, {"h"});
+  if (!q || !(q->value > 0.0))
+    throw InputError("--tolerance '" + text + "': expected a positive number, optionally followed by h");
+  return q->unit == "h" ? Length::relative(q->value) : Length::absolute(q->value);
+}
+
+std::string default_tolerance_text() {
+  return format_number(default_tolerance.value) + (default_tolerance.unit == Length::Unit::mean_edge ? "h" : "");
+}
+
+void set_step(TraceOptions& options, const std::string& step, const std::string& tolerance) {
+  const StepChoice choice = parse_step(step);
+  options.control = choice.control;
+  options.step = choice.step;
+  options.tolerance = parse_tolerance(tolerance);
 }
 
 TubeRadius parse_tube_radius(const std::string& text) {

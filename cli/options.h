@@ -79,9 +79,19 @@ struct Quantity {
 };
 std::optional<Quantity> parse_quantity(const std::string& text, std::initializer_list<std::string_view> units);
 
-// A step: "0.0625h" (a multiple of the mean edge length h) or an absolute length, positive. Errors
-// name --step (--checker-step's too).
-Step parse_step(const std::string& text);
+// A step: "auto" (error-controlled) or "0.0625h" (a multiple of the mean edge length h) or an
+// absolute length, positive. Errors name --step (--checker-step's too).
+struct StepChoice {
+  StepControl control;
+  Step step;
+};
+StepChoice parse_step(const std::string& text);
+// --tolerance: "1e-6h" or an absolute length, positive.
+Length parse_tolerance(const std::string& text);
+// default_tolerance as --tolerance writes it ("1e-06h").
+std::string default_tolerance_text();
+// --step and --tolerance into `options`.
+void set_step(TraceOptions& options, const std::string& step, const std::string& tolerance);
 // A tube radius: "R" (absolute), "Rh" (a multiple of h) or "Rpx" (pixels), positive.
 TubeRadius parse_tube_radius(const std::string& text);
 // "X,Y,Z": three finite numbers, as a point seed writes them; throws InputError naming `option`.

@@ -170,7 +170,7 @@ Checkerboard RenderCommand::checkerboard(const Model& model, const Seed& seed) c
   ExpMapOptions expmap;
   expmap.radius = radius_;
   expmap.directions = checker_directions_;
-  expmap.trace.step = parse_step(checker_step_);
+  set_step(expmap.trace, checker_step_, default_tolerance_text());
   ExpMap map = compute_expmap(model, resolve_seed(model, seed), expmap);
   return Checkerboard{std::move(map.uv), checker_size_.value_or(radius_ / 8.0)};
 }

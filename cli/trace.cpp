@@ -131,6 +131,7 @@ class TraceCommand : public Command {
   int directions_ = 0;
   double length_ = 0.0;
   std::string step_ = "0.0625h";
+  std::string tolerance_ = default_tolerance_text();
   bool adaptive_ = false;
   std::string method_ = "png1";
   std::string projection_ = "normal";
@@ -153,7 +154,10 @@ void TraceCommand::add_direction_options(CLI::App& trace) {
   trace.add_option("--angle", angles_, "Direction as an angle in degrees from the reference direction (repeatable)");
   trace.add_option("--directions", directions_, "N evenly spaced directions per seed")->check(CLI::Range(1, 1000000000));
   trace.add_option("--length", length_, "Arc length L of every path")->required();
-  trace.add_option("--step", step_, "Step: a multiple of the mean edge length h (0.0625h) or absolute")
+  trace.add_option("--step", step_,
+                   "Step: auto (error-controlled), a multiple of the mean edge length h (0.0625h) or absolute")
+      ->capture_default_str();
+  trace.add_option("--tolerance", tolerance_, "--step auto: local error bound of a step, a multiple of h or absolute")
       ->capture_default_str();
   trace.add_flag("--adaptive", adaptive_, "Adapt the step to the change of the normal (seed paper 6.3)");
   trace.add_option("--method", method_, "png1 (smooth surface, RK4) or straightest (flat mesh baseline)")
@@ -234,7 +238,7 @@ BatchOptions TraceCommand::batch_options(Method method) const {
   options.method = method;
   options.threads = threads_;
   options.trace.length = length_;
-  options.trace.step = parse_step(step_);
+  set_step(options.trace, step_, tolerance_);
   options.trace.adaptive = adaptive_;
   options.trace.projection = parse_enum<Projection>(projection_).value();
   return options;

@@ -17,16 +17,29 @@ namespace {
 // A direction whose tangential part at the seed is shorter than this fraction of it has none
 // (docs/mathematics.md §4.2).
 constexpr double tangent_tolerance = 1e-9;
+// The automatic step's unit for the step guard, as a fraction of h.
+constexpr double automatic_guard_fraction = 1.0 / 16;
 
 }  // namespace
 
 void check_trace_options(const Model& model, Method method, const TraceOptions& options) {
   if (!(options.length > 0.0) || !std::isfinite(options.length))
     throw InputError("length must be a positive finite number, got " + format_number(options.length));
+  const bool automatic = method == Method::png1 && options.control == StepControl::automatic;
   const double step = options.step.length(model.mean_edge_length());
-  if (method == Method::png1 && (!(step > 0.0) || !std::isfinite(step)))
+  if (method == Method::png1 && !automatic && (!(step > 0.0) || !std::isfinite(step)))
     throw InputError("step must be a positive finite number, got " + format_number(step));
-  const double unit = method == Method::png1 ? step : model.mean_edge_length();
+  if (automatic) {
+    const double tolerance = options.tolerance.length(model.mean_edge_length());
+    if (!(tolerance > 0.0) || !std::isfinite(tolerance))
+      throw InputError("tolerance must be a positive finite number, got " + format_number(tolerance));
+    if (options.adaptive) throw InputError("the adaptive step and the automatic step exclude each other");
+  }
+  // The guard's unit: the step, or for automatic steps h / 16 (they are longer on every surface
+  // measured, docs/mathematics.md §4.6).
+  const double unit = method != Method::png1 ? model.mean_edge_length()
+                      : automatic          ? automatic_guard_fraction * model.mean_edge_length()
+                                           : step;
   if (options.max_steps == 0 && !(options.length <= max_requested_steps * unit))
     throw InputError("length " + format_number(options.length) + " needs " + format_number(options.length / unit) +
                      " steps of " + format_number(unit) + ", more than the " + format_number(max_requested_steps) +

@@ -49,23 +49,36 @@ enum class Projection {
   parametric,  // the flat point with the same face and barycentrics
 };
 
-// The step delta on M-hat: a multiple of the mesh's mean edge length h (`Step::relative(1.0 / 16)`,
-// the CLI's "0.0625h") or an absolute length (`Step::absolute(0.01)`, the CLI's "0.01").
-struct Step {
+// A length on a mesh: a multiple of the mesh's mean edge length h (`Length::relative(1.0 / 16)`,
+// the CLI's "0.0625h") or an absolute length (`Length::absolute(0.01)`, the CLI's "0.01").
+struct Length {
   enum class Unit { mean_edge, absolute };
   Unit unit = Unit::mean_edge;
   double value = 1.0 / 16;
 
-  static constexpr Step relative(double multiple_of_h) noexcept { return {Unit::mean_edge, multiple_of_h}; }
-  static constexpr Step absolute(double length) noexcept { return {Unit::absolute, length}; }
-  // The step as a length on a mesh of mean edge length h.
+  static constexpr Length relative(double multiple_of_h) noexcept { return {Unit::mean_edge, multiple_of_h}; }
+  static constexpr Length absolute(double length) noexcept { return {Unit::absolute, length}; }
+  // The length on a mesh of mean edge length h.
   constexpr double length(double h) const noexcept { return unit == Unit::mean_edge ? value * h : value; }
 };
+// The fixed step delta on M-hat.
+using Step = Length;
+
+// How png1 chooses its step lengths (docs/mathematics.md §4.6).
+enum class StepControl {
+  fixed,      // every step TraceOptions::step long (shorter only where its checks fail, or `adaptive`)
+  automatic,  // error-controlled: each step as long as TraceOptions::tolerance allows, ending on patch edges
+};
+
+// The automatic step's default local error tolerance.
+inline constexpr Length default_tolerance = Length::relative(1e-6);
 
 // Valid as constructed: with only `length` set, png1 steps at h/16 and projects along the normal.
 struct TraceOptions {
   double length = 1.0;                         // arc length L to trace, > 0
   Step step = Step::relative(1.0 / 16);        // step delta on M-hat, > 0; unused by straightest
+  StepControl control = StepControl::fixed;    // png1: fixed steps or error-controlled ones
+  Length tolerance = default_tolerance;        // automatic: the local error bound of a step, > 0
   bool adaptive = false;                       // the seed paper's adaptive step (§6.3)
   std::size_t max_steps = 0;                   // guard; 0 = 4 ceil(L / delta) + 1000 (straightest: faces visited)
   Projection projection = Projection::normal;  // png1: how M-hat points map onto M
