@@ -2,7 +2,7 @@
 // icosphere with exact normals, 100 random vertices x 60 directions, length sqrt 3) on one thread,
 // with the time, steps per second and the mean distance of the M-hat points from the great circle.
 //
-//   bench_speed [--div D] [--adaptive] [--parametric] [--straightest] [--repeat R] [--level L] [--paths N] [--reference]
+//   bench_speed [--div D | --auto T] [--adaptive] [--parametric] [--straightest] [--repeat R] [--level L] [--paths N] [--reference]
 //   bench_speed --evals      the cost of one patch evaluation (position, eval, shape)
 //   bench_speed --build F    preprocessing of a torus of about F faces, by stage
 #include <chrono>
@@ -23,7 +23,7 @@
 using namespace geotrace;
 
 int main(int argc, char** argv) {
-  double div = 16;
+  double div = 16, tolerance = 0.0;  // tolerance > 0: --step auto with that tolerance (a multiple of h)
   bool adaptive = false, parametric = false, straightest = false, evals = false, reference = false;
   int repeat = 1, level = 3;
   std::size_t max_paths = 6000, build_faces = 0;
@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--div" && i + 1 < argc) div = std::stod(argv[++i]);
     else if (a == "--adaptive") adaptive = true;
+    else if (a == "--auto" && i + 1 < argc) tolerance = std::stod(argv[++i]);
     else if (a == "--parametric") parametric = true;
     else if (a == "--straightest") straightest = true;
     else if (a == "--evals") evals = true;
@@ -40,7 +41,7 @@ int main(int argc, char** argv) {
     else if (a == "--repeat" && i + 1 < argc) repeat = std::stoi(argv[++i]);
     else if (a == "--level" && i + 1 < argc) level = std::stoi(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: bench_speed [--div D] [--adaptive] [--parametric] [--straightest] [--repeat R] [--level L] [--paths N] [--evals] [--build FACES] [--reference]\n");
+      std::fprintf(stderr, "usage: bench_speed [--div D] [--auto TOL] [--adaptive] [--parametric] [--straightest] [--repeat R] [--level L] [--paths N] [--evals] [--build FACES] [--reference]\n");
       return 2;
     }
   }
@@ -113,6 +114,10 @@ int main(int argc, char** argv) {
   options.trace.length = std::sqrt(3.0);
   options.trace.step = Step::absolute(model.mean_edge_length() / div);
   options.trace.adaptive = adaptive;
+  if (tolerance > 0.0) {
+    options.trace.control = StepControl::automatic;
+    options.trace.tolerance = Length::relative(tolerance);
+  }
   options.trace.projection = parametric ? Projection::parametric : Projection::normal;
   double best = 1e300;
   std::size_t steps = 0, points = 0, not_length = 0;
@@ -158,7 +163,9 @@ int main(int argc, char** argv) {
     std::printf("end point error against h/128: mean %.3e max %.3e over %zu paths\n", sum / double(n), worst, n);
   }
   std::printf("faces %zu  h %.6f  step h/%g%s  paths %zu  time %.3f s  steps %zu (%.3f M/s)  %.2f us/path\n",
-              model.mesh().face_count(), model.mean_edge_length(), div, adaptive ? " adaptive" : "", jobs.size(), best,
+              model.mesh().face_count(), model.mean_edge_length(), div,
+              tolerance > 0.0 ? (" auto, tolerance " + std::to_string(tolerance) + "h").c_str() : adaptive ? " adaptive" : "",
+              jobs.size(), best,
               steps, steps / best * 1e-6, best / jobs.size() * 1e6);
   std::printf("deviation mean %.3e max %.3e  delta_L %.3e  not length %zu\n", deviation / double(points),
               max_deviation, delta_l / double(jobs.size()), not_length);

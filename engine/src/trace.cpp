@@ -17,8 +17,6 @@ namespace {
 // A direction whose tangential part at the seed is shorter than this fraction of it has none
 // (docs/mathematics.md §4.2).
 constexpr double tangent_tolerance = 1e-9;
-// The automatic step's unit for the step guard, as a fraction of h.
-constexpr double automatic_guard_fraction = 1.0 / 16;
 
 }  // namespace
 
@@ -35,10 +33,9 @@ void check_trace_options(const Model& model, Method method, const TraceOptions& 
       throw InputError("tolerance must be a positive finite number, got " + format_number(tolerance));
     if (options.adaptive) throw InputError("the adaptive step and the automatic step exclude each other");
   }
-  // The guard's unit: the step, or for automatic steps h / 16 (they are longer on every surface
-  // measured, docs/mathematics.md §4.6).
+  // The guard's unit: the step, or the automatic step's guard unit (docs/mathematics.md §4.6).
   const double unit = method != Method::png1 ? model.mean_edge_length()
-                      : automatic          ? automatic_guard_fraction * model.mean_edge_length()
+                      : automatic          ? png1::Tuning{}.automatic_guard_step * model.mean_edge_length()
                                            : step;
   if (options.max_steps == 0 && !(options.length <= max_requested_steps * unit))
     throw InputError("length " + format_number(options.length) + " needs " + format_number(options.length / unit) +

@@ -423,6 +423,15 @@ Vec3 Png1Surface::unit_normal(Face f, const std::array<double, 3>& l, const Vec3
   return norm2(flat) > 0.0 ? p.orientation * flat : Vec3{0.0, 0.0, 1.0};
 }
 
+std::array<Vec3, 4> Png1Surface::edge_curve(Face f, int k) const noexcept {
+  // patch_jet's tangent points at l_v = 0, v the corner opposite the edge: edge 0 -> 1 has
+  // t_01 = B[2][2], t_10 = A[1][0]; edge 1 -> 2 has t_12 = B[0][2], t_21 = A[2][0]; edge 2 -> 0 has
+  // t_20 = B[1][2], t_02 = A[0][0].
+  const Patch& p = patches_[f.idx()];
+  const int next = (k + 1) % 3, after = (k + 2) % 3;
+  return {p.corner[k], p.b[after][2], p.a[next][0], p.corner[next]};
+}
+
 Vec3 Png1Surface::position(Face f, const std::array<double, 3>& bary) const noexcept {
   const Patch& p = patches_[f.idx()];
   return patch_jet<0>(p.corner, p.a, p.b, bary).S;

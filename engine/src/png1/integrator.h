@@ -1,10 +1,10 @@
 // The tangent integrator of the png1 tracer: the new tangent T' at the end of a step from the
 // tangent ODE dT/ds = -((dN/ds).T) N sampled along the step (docs/mathematics.md §4.1, §4.2(ii)).
 // The step solver finds the step's end and checks and transports T' (§4.2(iii), §4.4); the
-// integrator only asks for the samples it needs and returns T'. RK4 is the one integrator today.
-// An error-controlled one (an embedded pair, step doubling) asks for more stage points through
-// the same StageSamples, reports its error estimate, rejects a step it finds too long and
-// proposes the next step's length in TangentEstimate.
+// integrator only asks for the samples it needs and returns T'. Classical RK4 serves fixed steps;
+// the automatic step (§4.6) uses the same four stages plus the end's rate at T' (which the next
+// step needs anyway), an embedded third-order pair, to estimate the step's error, reject a step
+// that is too long and propose the next step's length.
 #pragma once
 
 #include <optional>
@@ -62,6 +62,29 @@ class Rk4Integrator final : public TangentIntegrator {
  public:
   std::optional<TangentEstimate> integrate(const StageSamples& samples, const Vec3& t, const Vec3& rate,
                                            double delta) const override;
+};
+
+// RK4 with the embedded third-order solution of the same stages plus v5 = rate(end, T') (first
+// the same as last: v5 is the next step's v1): T3 = t + delta (v1 + 2 v2 + 2 v3 + v5) / 6, so
+// T' - T3 = delta (v4 - v5) / 6, the local error of the third-order solution and a bound on that
+// of RK4 (§4.6). The step's error is the length by which it would displace the path one step
+// on, delta |T' - T3|, O(delta^5); it is accepted when that is at most the tolerance, and the
+// next step is proposed by the usual controller delta (safety (tol / err))^(1/5), its growth and
+// shrinking bounded.
+class EmbeddedRk4Integrator final : public TangentIntegrator {
+ public:
+  struct Control {
+    double tolerance;            // the bound of a step's error, a length
+    double safety = 0.9;         // the controller aims at this fraction of the tolerance (to the 5th power)
+    double max_growth = 4.0;     // the next step at most this many times longer
+    double max_shrink = 0.2;     // a rejected step retried at least this fraction as long
+  };
+  explicit EmbeddedRk4Integrator(const Control& control) : control_(control) {}
+  std::optional<TangentEstimate> integrate(const StageSamples& samples, const Vec3& t, const Vec3& rate,
+                                           double delta) const override;
+
+ private:
+  Control control_;
 };
 
 }  // namespace geotrace::png1

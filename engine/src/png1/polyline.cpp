@@ -29,12 +29,14 @@ SurfacePoint at_corner(const HalfedgeMesh& mesh, Face f, Vertex v) {
 
 }  // namespace
 
-SurfacePoint PolylineBuilder::project(const SurfacePoint& on_patch, const Vec3& xhat, const Vec3& n) const {
+SurfacePoint PolylineBuilder::project(const SurfacePoint& on_patch, const Vec3& xhat, const Vec3& n, Face across) const {
   if (options_.projection == Projection::parametric) return on_patch;
   const double gap = norm(xhat - mesh_.position(on_patch));
   const double reach = tuning_.reach_gap * gap + tuning_.reach_floor * (norm(xhat) + 1.0);
   // The seed paper's rule first (almost every step), then the one-ring.
   if (const auto own = foot_in_own_face(on_patch.face, xhat, n, reach)) return *own;
+  if (across.valid())
+    if (const auto other = foot_in_own_face(across, xhat, n, reach)) return *other;
   std::optional<SurfacePoint> best = foot_along_rays(on_patch.face, xhat, n, reach);
   if (!best) best = foot_in_one_ring(on_patch.face, xhat, n, reach);
   if (!best) return on_patch;

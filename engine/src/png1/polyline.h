@@ -42,8 +42,10 @@ class PolylineBuilder {
   // The point of M for the M-hat point x-hat with unit normal n, which lies on the patch of
   // `on_patch`: the foot along the normal in the patch's own face when it lies inside it (the
   // seed paper's rule), else the nearest foot among the faces of that face's one-ring (Embree
-  // rays both ways, then a direct search of the one-ring), else the parametric point.
-  SurfacePoint project(const SurfacePoint& on_patch, const Vec3& xhat, const Vec3& n) const;
+  // rays both ways, then a direct search of the one-ring), else the parametric point. A point on
+  // an edge (an automatic step's event) passes the face across it as `across`, whose own foot is
+  // tried second: the foot lies in one of the two faces unless M and M-hat part there.
+  SurfacePoint project(const SurfacePoint& on_patch, const Vec3& xhat, const Vec3& n, Face across = Face{}) const;
 
   // The leg of the polyline on M from `from` (the last point so far) to `to`: straight in the
   // unfolded chain of faces the step walked (from.face ... to.face, consecutive faces sharing an

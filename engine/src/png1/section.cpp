@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
 
 namespace geotrace::png1 {
 
@@ -138,6 +140,93 @@ bool SectionSolver::midpoint_in_face(const SurfacePoint& from, const SurfaceSamp
     middle.bary[k] = 0.5 * (from.bary[k] + to.bary[k]) + (delta / 8.0) * (c0[k] - c1[k]);
     if (!(middle.bary[k] >= 0.0)) return false;
   }
+  return true;
+}
+
+namespace {
+
+// The roots in [0, 1] of the cubic with Bernstein coefficients b (ascending t), into `roots`;
+// returns how many. Monotone pieces between the critical points, each bracketed root polished by
+// Newton steps kept inside the bracket (bisection where one would leave it).
+int cubic_roots(const double b[4], double roots[3]) {
+  if ((b[0] > 0 && b[1] > 0 && b[2] > 0 && b[3] > 0) || (b[0] < 0 && b[1] < 0 && b[2] < 0 && b[3] < 0)) return 0;
+  const double c0 = b[0], c1 = 3 * (b[1] - b[0]), c2 = 3 * (b[0] - 2 * b[1] + b[2]), c3 = b[3] - 3 * b[2] + 3 * b[1] - b[0];
+  auto p = [&](double t) { return c0 + t * (c1 + t * (c2 + t * c3)); };
+  auto dp = [&](double t) { return c1 + t * (2 * c2 + t * 3 * c3); };
+  double cuts[4] = {0.0, 1.0, 1.0, 1.0};
+  int n = 1;
+  // The critical points: roots of 3 c3 t^2 + 2 c2 t + c1 inside (0, 1).
+  const double qa = 3 * c3, qb = 2 * c2, disc = qb * qb - 4 * qa * c1;
+  if (qa != 0.0 && disc > 0.0) {
+    const double r = std::sqrt(disc), q = -0.5 * (qb + std::copysign(r, qb));
+    double t1 = q / qa, t2 = q != 0.0 ? c1 / q : t1;
+    if (t1 > t2) std::swap(t1, t2);
+    if (t1 > 0.0 && t1 < 1.0) cuts[n++] = t1;
+    if (t2 > 0.0 && t2 < 1.0) cuts[n++] = t2;
+  } else if (qa == 0.0 && qb != 0.0) {
+    const double t1 = -c1 / qb;
+    if (t1 > 0.0 && t1 < 1.0) cuts[n++] = t1;
+  }
+  cuts[n] = 1.0;
+  int found = 0;
+  for (int k = 0; k < n; ++k) {
+    double lo = cuts[k], hi = cuts[k + 1], plo = p(lo), phi = p(hi);
+    if (plo == 0.0) {
+      if (found == 0 || roots[found - 1] != lo) roots[found++] = lo;
+      continue;
+    }
+    if (k + 1 == n && phi == 0.0) {
+      roots[found++] = hi;
+      continue;
+    }
+    if ((plo > 0) == (phi > 0)) continue;
+    double t = 0.5 * (lo + hi);
+    for (int it = 0; it < 60 && hi - lo > 1e-16; ++it) {
+      const double pt = p(t);
+      if (pt == 0.0) break;
+      if ((pt > 0) == (plo > 0)) lo = t, plo = pt;
+      else hi = t;
+      const double d = dp(t), next = d != 0.0 ? t - pt / d : 0.5 * (lo + hi);
+      const double step = std::abs(next - t);
+      t = next > lo && next < hi ? next : 0.5 * (lo + hi);
+      if (step < 1e-16) break;
+    }
+    roots[found++] = t;
+  }
+  return found;
+}
+
+}  // namespace
+
+bool SectionSolver::exit_point(const SurfacePoint& at, const SectionPlane& plane, SurfacePoint& exit,
+                               Vec3& position) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) {
+    const int i = k, j = (k + 1) % 3, o = (k + 2) % 3;
+    if (at.bary[o] == 0.0) continue;  // `at` lies on this edge: the step starts from it
+    // On the edge from corner i to corner j the patch is the cubic Bezier curve of the boundary
+    // (§3.2), so (S - x) . b is a cubic whose Bernstein coefficients are its control points'.
+    const std::array<Vec3, 4> q = surface_.edge_curve(at.face, k);
+    double bern[4];
+    for (int m = 0; m < 4; ++m) bern[m] = dot(q[m] - plane.x, plane.b);
+    double roots[3];
+    const int n = cubic_roots(bern, roots);
+    for (int r = 0; r < n; ++r) {
+      const double t = roots[r], s = 1.0 - t;
+      const Vec3 p = (s * s * s) * q[0] + (3 * s * s * t) * q[1] + (3 * s * t * t) * q[2] + (t * t * t) * q[3];
+      Bary l{0.0, 0.0, 0.0};
+      l[i] = s;
+      l[j] = t;
+      const double d = norm2(p - plane.x);
+      if (!(dot(p - plane.x, plane.t) > 0.0) || !(d < best)) continue;
+      best = d;
+      exit = SurfacePoint{at.face, l};
+      position = p;
+    }
+  }
+  if (!(best < std::numeric_limits<double>::infinity())) return false;
+  for (int k = 0; k < 3; ++k)
+    if (exit.bary[k] > 1.0 - tuning_.vertex) return false;
   return true;
 }
 

@@ -33,6 +33,8 @@ class SectionSolver {
   SectionSolver(const HalfedgeMesh& mesh, const Png1Surface& surface, const Tuning& tuning)
       : mesh_(mesh), surface_(surface), tuning_(tuning) {}
 
+  const HalfedgeMesh& mesh() const { return mesh_; }
+
   // The point of M-hat in `plane` at chord distance `chord` from plane.x, on the side of plane.t,
   // found by Newton from `at`. Returns it in `at`. Records the edge and vertex crossings between
   // the start and the solution in `crossings` when given.
@@ -52,6 +54,12 @@ class SectionSolver {
   // (the caller solves the half step) when the step leaves the face or the middle would.
   bool midpoint_in_face(const SurfacePoint& from, const SurfaceSample& start, const Vec3& t, const SurfacePoint& to,
                         const SurfaceSample& end, const Vec3& b, double delta, SurfacePoint& middle) const;
+
+  // Where the plane leaves the face of `at` ahead (the event of an automatic step, §4.6): the
+  // point of the face's boundary curves in `plane` ahead of plane.x (along plane.t) nearest to
+  // it, on an edge `at` does not lie on, as a point of the face with its position. False if there
+  // is none, or it lies within Tuning::vertex of a corner (the step then passes the vertex).
+  bool exit_point(const SurfacePoint& at, const SectionPlane& plane, SurfacePoint& exit, Vec3& position) const;
 
   // False if the normal turns by more than 120 degrees from n to n_end over a step whose walk
   // crossed `crossings` (their twisted edges flip the normal's sign): the section's point is on

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace geotrace::png1 {
 
@@ -60,6 +61,61 @@ StepResult StepSolver::step(const StepStart& from, double delta) {
   return fallback_walk(from, full_length);
 }
 
+StepResult StepSolver::step_automatic(const StepStart& from, double wanted) {
+  const Vec3 n = from.shape.sample.normal;
+  const SectionPlane plane{from.shape.sample.position, from.tangent, cross(from.tangent, n)};
+  const Vec3 bend = tangent_rate(from.shape, from.tangent);
+  // The event: where the plane leaves the face. A step that would pass it ends there instead, so
+  // that every step's stages lie on one patch, where M-hat is smooth (§4.6).
+  SurfacePoint exit;
+  Vec3 exit_position;
+  double exit_arc = std::numeric_limits<double>::infinity();
+  if (sections_.exit_point(from.at, plane, exit, exit_position)) {
+    const double chord = norm(exit_position - plane.x);
+    exit_arc = section_arc(chord, norm2(bend), tuning_.chord_shortening);
+    if (!(exit_arc > tuning_.event_floor * wanted)) exit_arc = std::numeric_limits<double>::infinity();
+  }
+  double delta = wanted;
+  StepResult result;
+  for (int tries = 0; tries < tuning_.automatic_tries; ++tries) {
+    const bool event = exit_arc <= delta;
+    const Status status = event ? attempt_event(from, plane, bend, exit, exit_arc, result)
+                                : attempt(from, plane, bend, delta, false, true, result);
+    if (status == Status::boundary) return result;
+    if (status == Status::ok && result.accepted) {
+      // After an event the next step may be as long as this one was meant to be.
+      if (event) result.proposed_length = std::max(result.proposed_length, wanted);
+      return result;
+    }
+    // Rejected: retry at the controller's (shorter) length; failed checks: halve, like fixed steps.
+    delta = status == Status::ok ? result.proposed_length : 0.5 * (event ? exit_arc : delta);
+  }
+  return fallback_walk(from, wanted);
+}
+
+StepSolver::Status StepSolver::attempt_event(const StepStart& from, const SectionPlane& plane, const Vec3& bend,
+                                             const SurfacePoint& exit, double delta, StepResult& out) {
+  crossings_.clear();
+  out.end = exit;
+  const Status status = integrate(from, plane, bend, delta, false, true, out);
+  if (status != Status::ok || !out.accepted) return status;
+  int edge_corner = 0;  // the corner opposite the exit's edge
+  for (int k = 0; k < 3; ++k)
+    if (exit.bary[k] == 0.0) edge_corner = k;
+  const Halfedge h = sections_.mesh().opposite_halfedge(exit.face, edge_corner);
+  if (sections_.mesh().is_exterior(HalfedgeMesh::twin(h))) {
+    out.kind = StepResult::Kind::boundary;
+    return Status::boundary;
+  }
+  out.event = true;
+  out.across = map_across_edge(sections_.mesh(), h, exit);
+  out.across_shape = surface_.shape(out.across.face, out.across.bary);
+  // The tangent planes agree across the edge (G1) up to round-off, and differ at a crease.
+  out.across_tangent = normalize(tangential_part(out.tangent, out.across_shape.sample.normal));
+  if (!is_finite(out.across_tangent) || norm2(out.across_tangent) == 0.0) return Status::failed;
+  return Status::ok;
+}
+
 double StepSolver::adapt(const StepStart& from, const SectionPlane& plane, const Vec3& bend, double delta,
                          bool& straight) const {
   // The paper leaves |dN| undefined; tol is a length, so we read |dN| as delta |N(s + delta) - N(s)|,
@@ -93,7 +149,15 @@ StepSolver::Status StepSolver::attempt(const StepStart& from, const SectionPlane
     return status;
   }
   if (status != Status::ok) return status;
+  return integrate(from, plane, bend, delta, straight, branch_check, out);
+}
+
+StepSolver::Status StepSolver::integrate(const StepStart& from, const SectionPlane& plane, const Vec3& bend,
+                                         double delta, bool straight, bool branch_check, StepResult& out) {
   out.end_shape = surface_.shape(out.end.face, out.end.bary);
+  out.accepted = true;
+  out.error = 0.0;
+  out.event = false;
   if (!sections_.plausible_turn(crossings_, from.shape.sample.normal, out.end_shape.sample.normal)) return Status::failed;
   // The adaptive rule's straight step keeps the tangent (and needs no stage point).
   Vec3 t_next = from.tangent;
@@ -101,9 +165,11 @@ StepSolver::Status StepSolver::attempt(const StepStart& from, const SectionPlane
   if (!straight) {
     const Samples samples(*this, from, plane, bend, delta, out.end, out.end_shape, branch_check);
     const std::optional<TangentEstimate> estimate = integrator_.integrate(samples, from.tangent, bend, delta);
-    if (!estimate || !estimate->accepted) return Status::failed;
+    if (!estimate) return Status::failed;
     t_next = estimate->tangent;
     proposed = estimate->proposed_length;
+    out.accepted = estimate->accepted;
+    out.error = estimate->error;
   }
   if (!transport(t_next, plane, out)) return Status::failed;
   out.kind = StepResult::Kind::ok;

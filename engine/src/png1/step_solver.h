@@ -32,6 +32,16 @@ struct StepResult {
   bool walked = false;                 // taken as the fallback walk (GeodesicPath::fallback_steps)
   std::string message;                 // why (degenerate)
   double proposed_length = 0.0;        // the integrator's proposal for the next step (0: none)
+  // Automatic steps (§4.6): false when the step's error estimate exceeds the tolerance (it is
+  // then retried at proposed_length); `event` when the step ends where the plane leaves the start
+  // face (ok: `end` on that edge, in the start face), the next one starting from `across` (the
+  // same point in the face across the edge) with its sample `across_shape` and `across_tangent`.
+  bool accepted = true;
+  double error = 0.0;
+  bool event = false;
+  SurfacePoint across;
+  Png1Surface::ShapeSample across_shape;
+  Vec3 across_tangent;
 };
 
 // The chord of a step of arc length `arc` along a normal section of squared curvature `bend2`:
@@ -39,6 +49,14 @@ struct StepResult {
 // every point a little ahead, k_n^2 arc^2 / 24 of the way, second order in the step).
 inline double section_chord(double arc, double bend2, double shortening) {
   return arc * (1.0 - std::min(bend2 * arc * arc / 24.0, shortening));
+}
+
+// The arc length of a step whose chord is `chord` (section_chord inverted by two fixed-point
+// iterations, exact to the same order).
+inline double section_arc(double chord, double bend2, double shortening) {
+  double arc = chord;
+  for (int i = 0; i < 2; ++i) arc = chord / (1.0 - std::min(bend2 * arc * arc / 24.0, shortening));
+  return arc;
 }
 
 class StepSolver {
@@ -52,6 +70,10 @@ class StepSolver {
   // A step of arc length up to `delta` from `from` (shorter where the adaptive rule or the
   // halving policy shortens it).
   StepResult step(const StepStart& from, double delta);
+  // An automatic step (§4.6, with the error-controlled integrator): `wanted` long, or shorter
+  // where its error estimate asks for it, or up to the point where the plane leaves the start
+  // face when that comes first. proposed_length is the next step's length.
+  StepResult step_automatic(const StepStart& from, double wanted);
   // The edge and vertex crossings of the last step's walk on M-hat, a simple walk from its start
   // face to its end face (drop_detours), each labelled with the face it leaves.
   const std::vector<SurfacePoint>& crossings() const { return crossings_; }
@@ -67,6 +89,12 @@ class StepSolver {
   // ok and boundary fill `out`.
   Status attempt(const StepStart& from, const SectionPlane& plane, const Vec3& bend, double delta, bool straight,
                  bool branch_check, StepResult& out);
+  // The rest of an attempt once out.end is found: the checks, the integrator and the transport.
+  Status integrate(const StepStart& from, const SectionPlane& plane, const Vec3& bend, double delta, bool straight,
+                   bool branch_check, StepResult& out);
+  // An automatic step's attempt that ends at `exit` (StepResult::event), arc length `delta`.
+  Status attempt_event(const StepStart& from, const SectionPlane& plane, const Vec3& bend, const SurfacePoint& exit,
+                       double delta, StepResult& out);
   // The tangent t_next at the end of an attempt, projected into the end's tangent plane into
   // out.tangent; false unless it is finite and within 60 degrees of the section's own tangent
   // there (b x N at the end, which a geodesic's tangent follows to O(delta)).

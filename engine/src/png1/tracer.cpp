@@ -22,14 +22,17 @@ std::size_t expected_points(std::size_t max_steps, double length, double delta) 
 GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction) {
   const Png1Surface& surface = model_.surface();
   const double total = options_.length;
-  const double delta0 = options_.step.length(model_.mean_edge_length());
-  const std::size_t max_steps = options_.max_steps > 0 ? options_.max_steps : default_max_steps(total, delta0);
+  const double h = model_.mean_edge_length();
+  const double delta0 = automatic() ? tuning_.automatic_first_step * h : options_.step.length(h);
+  const double guard_step = automatic() ? tuning_.automatic_guard_step * h : delta0;
+  const double max_step = tuning_.automatic_max_step * h;
+  const std::size_t max_steps = options_.max_steps > 0 ? options_.max_steps : default_max_steps(total, guard_step);
 
   StepStart here;
   here.at = SurfacePoint{start.face, clamp_to_face(start.bary)};
   here.shape = surface.shape(here.at.face, here.at.bary);
   here.tangent = normalize(tangential_part(direction, here.shape.sample.normal));
-  PathBuilder path(model_.mesh(), surface, expected_points(max_steps, total, delta0));
+  PathBuilder path(model_.mesh(), surface, expected_points(max_steps, total, automatic() ? h : delta0));
   path.add_step_point(here.at, surface.position(here.at.face, here.at.bary));
   SurfacePoint foot = here.at;  // the last point on M
   double s = 0.0, wanted = delta0;
@@ -37,7 +40,8 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction) {
     if (path.steps() >= max_steps) return path.finish(Termination::max_steps, s);
     const double remaining = total - s;
     if (remaining <= tuning_.length_tolerance * total) return path.finish(Termination::length, s);
-    const StepResult step = solver_.step(here, std::min(wanted, remaining));
+    const StepResult step = automatic() ? solver_.step_automatic(here, std::min(wanted, remaining))
+                                        : solver_.step(here, std::min(wanted, remaining));
     if (step.walked) path.count_fallback();
     if (step.kind == StepResult::Kind::degenerate) return path.finish(Termination::degenerate, s, step.message);
     const WalkedStep walked{solver_.crossings(), step.end.face, here.tangent, step.length};
@@ -47,13 +51,18 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction) {
       path.add_leg(polyline_.connect(foot, step.end, walked), xb);
       return path.finish(Termination::boundary, s + norm(xb - here.shape.sample.position));
     }
-    const SurfacePoint next_foot = polyline_.project(step.end, step.end_shape.sample.position, step.end_shape.sample.normal);
+    const SurfacePoint next_foot = polyline_.project(step.end, step.end_shape.sample.position, step.end_shape.sample.normal,
+                                                     step.event ? step.across.face : Face{});
     path.add_leg(polyline_.connect(foot, next_foot, walked), step.end_shape.sample.position);
     foot = next_foot;
     s += step.length;
     path.count_step();
-    here = StepStart{step.end, step.end_shape, step.tangent};
-    wanted = step.proposed_length > 0.0 ? step.proposed_length : delta0;
+    here = step.event ? StepStart{step.across, step.across_shape, step.across_tangent}
+                      : StepStart{step.end, step.end_shape, step.tangent};
+    if (automatic())
+      wanted = std::min(step.proposed_length, max_step);
+    else
+      wanted = step.proposed_length > 0.0 ? step.proposed_length : delta0;
   }
 }
 

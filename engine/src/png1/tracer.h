@@ -16,7 +16,8 @@ class Tracer {
  public:
   Tracer(const Model& model, const TraceOptions& options, const Tuning& tuning = {})
       : model_(model), options_(options), tuning_(tuning),
-        solver_(model.mesh(), model.surface(), options_, tuning_, rk4_, model.mean_edge_length()),
+        embedded_({options_.tolerance.length(model.mean_edge_length())}),
+        solver_(model.mesh(), model.surface(), options_, tuning_, integrator(), model.mean_edge_length()),
         polyline_(model, options_, tuning_) {}
 
   // The parts hold references into the tracer.
@@ -31,7 +32,13 @@ class Tracer {
   const Model& model_;
   TraceOptions options_;
   Tuning tuning_;
+  bool automatic() const { return options_.control == StepControl::automatic; }
+  const TangentIntegrator& integrator() const {
+    return automatic() ? static_cast<const TangentIntegrator&>(embedded_) : rk4_;
+  }
+
   Rk4Integrator rk4_;
+  EmbeddedRk4Integrator embedded_;
   StepSolver solver_;
   PolylineBuilder polyline_;
 };

@@ -85,6 +85,21 @@ struct Tuning {
   double adaptive_safety = 0.9;
   double adaptive_shrink = 1.0 / 64;
 
+  // --- The automatic step (§4.6) --------------------------------------------------------------
+  // The first step's length and the longest step, as multiples of h; steps also end where the
+  // plane leaves their face, so a step is rarely longer than its face.
+  double automatic_first_step = 0.25;
+  double automatic_max_step = 1.0;
+  // The step guard (TraceOptions::max_steps) and the buffers count automatic steps as this
+  // multiple of h: they are longer on every surface measured.
+  double automatic_guard_step = 1.0 / 16;
+  // An exit closer than this fraction of the wanted step is no event: the start is on (or within
+  // round-off of) the edge, and the step crosses it.
+  double event_floor = 1e-9;
+  // Attempts of one step (rejections by the error estimate, halvings on failed checks) before
+  // the fallback walk.
+  int automatic_tries = 16;
+
   // --- Termination (§4.5) ---------------------------------------------------------------------
   // The path has reached its length when L - s <= length_tolerance L.
   double length_tolerance = 1e-12;

@@ -87,6 +87,11 @@ class Png1Surface {
   // applied to t, dN/ds in the tangent ODE.
   Vec3 normal_derivative(Face f, const std::array<double, 3>& l, const Vec3& t) const noexcept;
 
+  // The Bezier control points of the boundary curve of face f from corner k to corner k + 1:
+  // the patch restricted to that edge is exactly this cubic (its rational blends are constant
+  // there), and the face across the edge has the same curve (§3.2).
+  std::array<Vec3, 4> edge_curve(Face f, int k) const noexcept;
+
   SurfaceKind kind() const noexcept { return kind_; }
   std::size_t face_count() const noexcept { return face_count_; }
   std::size_t folded_corners() const noexcept { return folded_corners_; }
