@@ -86,9 +86,9 @@ struct StepChoice {
   Step step;
 };
 StepChoice parse_step(const std::string& text);
-// --tolerance: "1e-6h" or an absolute length, positive.
+// --tolerance: "1e-4h" (a multiple of h) or an absolute length, positive.
 Length parse_tolerance(const std::string& text);
-// default_tolerance as --tolerance writes it ("1e-06h").
+// default_tolerance as --tolerance writes it ("0.0001h").
 std::string default_tolerance_text();
 // --step and --tolerance into `options`.
 void set_step(TraceOptions& options, const std::string& step, const std::string& tolerance);

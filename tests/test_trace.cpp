@@ -52,11 +52,12 @@ Workload workload(const Model& m, const test::ImplicitSurface& surface, double l
 
 // Distance of the traced points from the reference geodesics (each point compared near its
 // arc length along the traced curve).
-Deviation deviation(const Model& m, const Workload& w, double step, Method method = Method::png1, bool adaptive = false) {
+Deviation deviation(const Model& m, const Workload& w, TraceOptions options, Method method = Method::png1) {
   Deviation d;
   std::size_t n = 0;
+  options.length = w.length;
   for (std::size_t i = 0; i < w.starts.size(); ++i) {
-    const GeodesicPath path = trace(m, method, w.starts[i], w.dirs[i], {.length = w.length, .step = Step::absolute(step), .adaptive = adaptive});
+    const GeodesicPath path = trace(m, method, w.starts[i], w.dirs[i], options);
     ++d.paths;
     d.steps += path.steps;
     d.not_length += path.termination != Termination::length;
@@ -81,6 +82,15 @@ Deviation deviation(const Model& m, const Workload& w, double step, Method metho
   d.flat_mean /= double(n);
   d.end /= double(d.paths);
   return d;
+}
+
+Deviation deviation(const Model& m, const Workload& w, double step, Method method = Method::png1, bool adaptive = false) {
+  return deviation(m, w, {.step = Step::absolute(step), .adaptive = adaptive}, method);
+}
+
+// The automatic step at `tolerance` (a multiple of h).
+TraceOptions automatic(double tolerance) {
+  return {.control = StepControl::automatic, .tolerance = Length::relative(tolerance)};
 }
 
 }  // namespace
@@ -391,4 +401,65 @@ TEST_CASE("on the 600-face torus PNG1 paths are several times closer to the true
     CHECK(straightest.mean > 4.0 * d.flat_mean);  // the discrete geodesic on M: ~6x closer
     if (div == 16.0) CHECK(straightest.mean > 15.0 * d.mean);  // the M-hat curve: ~25x closer
   }
+}
+
+TEST_CASE("the automatic step matches h/16 on the sphere and the coarse torus in fewer steps") {
+  struct Case {
+    std::string name;
+    Model model;
+    test::ImplicitSurface surface;
+    double length;
+    int every;
+    double max_ratio, min_fewer;  // bounds: automatic mean / h/16 mean, h/16 steps / automatic steps
+  };
+  // Measured at the default 1e-4 h: sphere 1.75e-5 in 6,305 steps against 1.72e-5 in 45,264 at
+  // h/16 (every step ends on an edge, its error estimate below the tolerance); torus 8.4e-3 in
+  // 11,810 against 7.4e-3 in 27,540 (1e-5 h: 7.85e-3 in 22,562). Part of the torus's ratio is
+  // where the points sit: on edges, where M-hat is farther from the torus than inside faces.
+  // Bounds: measured + ~10% (ratios), - ~15% (step counts).
+  Case cases[] = {{"sphere 642 V", exact(make_icosphere(3)), test::unit_sphere(), std::sqrt(3.0), 16, 1.1, 6.0},
+                  {"torus 600 faces", exact(make_torus(25, 12, 3.0, 1.0)), test::torus(3, 1), 4 * std::sqrt(3.0), 10, 1.25, 2.0}};
+  for (const Case& c : cases) {
+    const double h = mean_edge(c.model);
+    const Workload w = workload(c.model, c.surface, c.length, c.every, 6);
+    const Deviation fixed = deviation(c.model, w, h / 16);
+    const Deviation automatic_step = deviation(c.model, w, automatic(default_tolerance.value));
+    MESSAGE(c.name << ": h/16 mean " << fixed.mean << " in " << fixed.steps << " steps; automatic mean "
+                   << automatic_step.mean << " (max " << automatic_step.max << ") in " << automatic_step.steps << " steps");
+    CHECK(automatic_step.not_length == 0);
+    CHECK(automatic_step.mean < c.max_ratio * fixed.mean);
+    CHECK(double(fixed.steps) > c.min_fewer * double(automatic_step.steps));
+  }
+}
+
+TEST_CASE("the automatic step's own error falls with its tolerance") {
+  // End points against h/128 fixed steps on the same M-hat (the 300-vertex torus, whose curvature
+  // jumps across edges are large: fixed steps converge there at first order only).
+  const Model m = exact(make_torus(30, 10, 3.0, 1.0));
+  const double h = mean_edge(m);
+  const double tolerances[] = {1e-4, 1e-6, 1e-8};
+  double errors[3] = {};
+  std::size_t steps[3] = {};
+  for (std::size_t v = 0; v < m.mesh().vertex_count(); v += 9) {
+    const SurfacePoint p = vertex_point(m, std::uint32_t(v));
+    const Vec3 dir = direction_at_angle(m, p, 33.0);
+    const GeodesicPath ref = trace(m, Method::png1, p, dir, {.length = 2.0, .step = Step::absolute(h / 128)});
+    for (int i = 0; i < 3; ++i) {
+      TraceOptions o = automatic(tolerances[i]);
+      o.length = 2.0;
+      const GeodesicPath path = trace(m, Method::png1, p, dir, o);
+      CHECK(path.termination == Termination::length);
+      errors[i] = std::max(errors[i], norm(path.points.back().surface_xyz - ref.points.back().surface_xyz));
+      steps[i] += path.steps;
+    }
+  }
+  MESSAGE("torus 300 V: end point error at tolerance 1e-4 h, 1e-6 h, 1e-8 h: " << errors[0] << ", " << errors[1] << ", "
+                                                                               << errors[2] << " in " << steps[0] << ", "
+                                                                               << steps[1] << ", " << steps[2] << " steps");
+  // Measured: 1.05e-3, 4.7e-5, 5.1e-6 in 662, 2,663, 11,831 steps (the end points' error is the
+  // local errors accumulated over the path, and the torus's geodesics diverge from each other).
+  CHECK(errors[1] < errors[0] / 5);
+  CHECK(errors[2] < errors[1] / 5);
+  CHECK(steps[0] < steps[1]);
+  CHECK(steps[1] < steps[2]);
 }

@@ -74,10 +74,10 @@ class Rk4Integrator final : public TangentIntegrator {
 class EmbeddedRk4Integrator final : public TangentIntegrator {
  public:
   struct Control {
-    double tolerance;            // the bound of a step's error, a length
-    double safety = 0.9;         // the controller aims at this fraction of the tolerance (to the 5th power)
-    double max_growth = 4.0;     // the next step at most this many times longer
-    double max_shrink = 0.2;     // a rejected step retried at least this fraction as long
+    double tolerance;   // the bound of a step's error, a length
+    double safety;      // the controller aims at this fraction of the tolerance (Tuning::automatic_safety)
+    double max_growth;  // the next step at most this many times longer
+    double max_shrink;  // a rejected step retried at least this fraction as long
   };
   explicit EmbeddedRk4Integrator(const Control& control) : control_(control) {}
   std::optional<TangentEstimate> integrate(const StageSamples& samples, const Vec3& t, const Vec3& rate,

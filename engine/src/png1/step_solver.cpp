@@ -82,6 +82,7 @@ StepResult StepSolver::step_automatic(const StepStart& from, double wanted) {
     const Status status = event ? attempt_event(from, plane, bend, exit, exit_arc, result)
                                 : attempt(from, plane, bend, delta, false, true, result);
     if (status == Status::boundary) return result;
+    if (status == Status::ok) bound_section_error(plane, delta_of(event, exit_arc, delta), result);
     if (status == Status::ok && result.accepted) {
       // After an event the next step may be as long as this one was meant to be.
       if (event) result.proposed_length = std::max(result.proposed_length, wanted);
@@ -91,6 +92,21 @@ StepResult StepSolver::step_automatic(const StepStart& from, double wanted) {
     delta = status == Status::ok ? result.proposed_length : 0.5 * (event ? exit_arc : delta);
   }
   return fallback_walk(from, wanted);
+}
+
+void StepSolver::bound_section_error(const SectionPlane& plane, double delta, StepResult& out) const {
+  // The step's end lies in the plane of the normal section of T; the geodesic leaves that plane
+  // at third order (where it has geodesic torsion), y(s) = a s^3 / 6 along b, so its tangent ends
+  // with the b-component a delta^2 / 2 that T' carries and its end a third of that times delta
+  // off the plane (§4.6).
+  const double section_error = (delta / 3.0) * std::abs(dot(out.tangent, plane.b));
+  if (!(section_error > out.error)) return;
+  const double tolerance = options_.tolerance.length(mean_edge_);
+  out.error = section_error;
+  out.accepted = !(section_error > tolerance);
+  // This error is O(delta^3): its own controller exponent.
+  const double ratio = tuning_.automatic_safety * std::cbrt(tolerance / section_error);
+  out.proposed_length = std::min(out.proposed_length, delta * std::max(ratio, tuning_.automatic_shrink));
 }
 
 StepSolver::Status StepSolver::attempt_event(const StepStart& from, const SectionPlane& plane, const Vec3& bend,

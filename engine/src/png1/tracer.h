@@ -16,7 +16,8 @@ class Tracer {
  public:
   Tracer(const Model& model, const TraceOptions& options, const Tuning& tuning = {})
       : model_(model), options_(options), tuning_(tuning),
-        embedded_({options_.tolerance.length(model.mean_edge_length())}),
+        embedded_({options_.tolerance.length(model.mean_edge_length()), tuning_.automatic_safety, tuning_.automatic_growth,
+                   tuning_.automatic_shrink}),
         solver_(model.mesh(), model.surface(), options_, tuning_, integrator(), model.mean_edge_length()),
         polyline_(model, options_, tuning_) {}
 

@@ -96,6 +96,12 @@ struct Tuning {
   // An exit closer than this fraction of the wanted step is no event: the start is on (or within
   // round-off of) the edge, and the step crosses it.
   double event_floor = 1e-9;
+  // The error controller (EmbeddedRk4Integrator::Control has the same for the tangent's error):
+  // the next step aims at this fraction of the tolerance, grows by at most automatic_growth, and
+  // a rejected one is retried at least automatic_shrink as long (the usual values of ODE codes).
+  double automatic_safety = 0.9;
+  double automatic_growth = 4.0;
+  double automatic_shrink = 0.2;
   // Attempts of one step (rejections by the error estimate, halvings on failed checks) before
   // the fallback walk.
   int automatic_tries = 16;

@@ -70,8 +70,9 @@ enum class StepControl {
   automatic,  // error-controlled: each step as long as TraceOptions::tolerance allows, ending on patch edges
 };
 
-// The automatic step's default local error tolerance.
-inline constexpr Length default_tolerance = Length::relative(1e-6);
+// The automatic step's default local error tolerance: on the seed paper's Table 1 surfaces it
+// matches the deviation of h/16 steps (docs/mathematics.md §4.6).
+inline constexpr Length default_tolerance = Length::relative(1e-4);
 
 // Valid as constructed: with only `length` set, png1 steps at h/16 and projects along the normal.
 struct TraceOptions {
