@@ -2,7 +2,7 @@
 // icosphere with exact normals, 100 random vertices x 60 directions, length sqrt 3) on one thread,
 // with the time, steps per second and the mean distance of the M-hat points from the great circle.
 //
-//   bench_speed [--div D | --auto T] [--adaptive] [--parametric] [--straightest] [--repeat R] [--level L] [--paths N] [--reference]
+//   bench_speed [--div D | --auto T] [--length L] [--adaptive] [--parametric] [--straightest] [--repeat R] [--level L] [--paths N] [--reference]
 //   bench_speed --evals      the cost of one patch evaluation (position, eval, shape)
 //   bench_speed --build F    preprocessing of a torus of about F faces, by stage
 #include <chrono>
@@ -23,7 +23,7 @@
 using namespace geotrace;
 
 int main(int argc, char** argv) {
-  double div = 16, tolerance = 0.0;  // tolerance > 0: --step auto with that tolerance (a multiple of h)
+  double div = 16, tolerance = 0.0, length = std::sqrt(3.0);  // tolerance > 0: --step auto with that tolerance (a multiple of h)
   bool adaptive = false, parametric = false, straightest = false, evals = false, reference = false;
   int repeat = 1, level = 3;
   std::size_t max_paths = 6000, build_faces = 0;
@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
     if (a == "--div" && i + 1 < argc) div = std::stod(argv[++i]);
     else if (a == "--adaptive") adaptive = true;
     else if (a == "--auto" && i + 1 < argc) tolerance = std::stod(argv[++i]);
+    else if (a == "--length" && i + 1 < argc) length = std::stod(argv[++i]);
     else if (a == "--parametric") parametric = true;
     else if (a == "--straightest") straightest = true;
     else if (a == "--evals") evals = true;
@@ -41,7 +42,7 @@ int main(int argc, char** argv) {
     else if (a == "--repeat" && i + 1 < argc) repeat = std::stoi(argv[++i]);
     else if (a == "--level" && i + 1 < argc) level = std::stoi(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: bench_speed [--div D] [--auto TOL] [--adaptive] [--parametric] [--straightest] [--repeat R] [--level L] [--paths N] [--evals] [--build FACES] [--reference]\n");
+      std::fprintf(stderr, "usage: bench_speed [--div D] [--auto TOL] [--length L] [--adaptive] [--parametric] [--straightest] [--repeat R] [--level L] [--paths N] [--evals] [--build FACES] [--reference]\n");
       return 2;
     }
   }
@@ -111,7 +112,7 @@ int main(int argc, char** argv) {
   BatchOptions options;
   options.method = straightest ? Method::straightest : Method::png1;
   options.threads = 1;
-  options.trace.length = std::sqrt(3.0);
+  options.trace.length = length;
   options.trace.step = Step::absolute(model.mean_edge_length() / div);
   options.trace.adaptive = adaptive;
   if (tolerance > 0.0) {

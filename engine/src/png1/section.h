@@ -35,6 +35,10 @@ class SectionSolver {
 
   const HalfedgeMesh& mesh() const { return mesh_; }
 
+  // The face of v's fan whose tangent wedge at v holds direction w, as a surface point at v.
+  // False if none does (w leaves the mesh through a boundary vertex).
+  bool enter_fan(Vertex v, const Vec3& w, SurfacePoint& at) const;
+
   // The point of M-hat in `plane` at chord distance `chord` from plane.x, on the side of plane.t,
   // found by Newton from `at`. Returns it in `at`. Records the edge and vertex crossings between
   // the start and the solution in `crossings` when given.
@@ -107,9 +111,6 @@ class SectionSolver {
   // Slides a point on an edge of its face along that edge into the plane.
   void onto_plane_along_edge(SurfacePoint& at, const SectionPlane& plane) const;
 
-  // The face of v's fan whose tangent wedge at v holds direction w, as a surface point at v.
-  // False if none does (w leaves the mesh through a boundary vertex).
-  bool enter_fan(Vertex v, const Vec3& w, SurfacePoint& at) const;
 
   // walk(): at a corner, w turned into the face's wedge there if it points outside (it would
   // leave at once, to a fan that sends it back: a vertex where the wedges' tangent planes disagree).

@@ -109,6 +109,16 @@ void StepSolver::bound_section_error(const SectionPlane& plane, double delta, St
   out.proposed_length = std::min(out.proposed_length, delta * std::max(ratio, tuning_.automatic_shrink));
 }
 
+SurfacePoint StepSolver::start_face(const SurfacePoint& at, const Vec3& direction) const {
+  for (int c = 0; c < 3; ++c) {
+    if (at.bary[c] != 1.0) continue;
+    const Vec3 w = tangential_part(direction, surface_.eval(at).normal);
+    SurfacePoint fan;
+    if (sections_.enter_fan(sections_.mesh().corners(at.face)[c], w, fan)) return fan;
+  }
+  return at;
+}
+
 StepSolver::Status StepSolver::attempt_event(const StepStart& from, const SectionPlane& plane, const Vec3& bend,
                                              const SurfacePoint& exit, double delta, StepResult& out) {
   crossings_.clear();

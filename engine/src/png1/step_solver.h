@@ -77,6 +77,9 @@ class StepSolver {
   // The edge and vertex crossings of the last step's walk on M-hat, a simple walk from its start
   // face to its end face (drop_detours), each labelled with the face it leaves.
   const std::vector<SurfacePoint>& crossings() const { return crossings_; }
+  // An automatic path's start: at a vertex, the point of the fan face whose wedge holds
+  // `direction` (so that the first step's event is that face's exit); elsewhere `at`.
+  SurfacePoint start_face(const SurfacePoint& at, const Vec3& direction) const;
 
  private:
   class Samples;

@@ -30,9 +30,10 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction) {
 
   StepStart here;
   here.at = SurfacePoint{start.face, clamp_to_face(start.bary)};
+  if (automatic()) here.at = solver_.start_face(here.at, direction);
   here.shape = surface.shape(here.at.face, here.at.bary);
   here.tangent = normalize(tangential_part(direction, here.shape.sample.normal));
-  PathBuilder path(model_.mesh(), surface, expected_points(max_steps, total, automatic() ? h : delta0));
+  PathBuilder path(model_.mesh(), surface, expected_points(max_steps, total, automatic() ? tuning_.automatic_points_step * h : delta0));
   path.add_step_point(here.at, surface.position(here.at.face, here.at.bary));
   SurfacePoint foot = here.at;  // the last point on M
   double s = 0.0, wanted = delta0;

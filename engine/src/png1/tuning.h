@@ -93,6 +93,9 @@ struct Tuning {
   // The step guard (TraceOptions::max_steps) and the buffers count automatic steps as this
   // multiple of h: they are longer on every surface measured.
   double automatic_guard_step = 1.0 / 16;
+  // The path's buffer is sized for a point (step or crossing) per this multiple of h: automatic
+  // steps end on edges, and the polyline on M crosses about as many (sphere: 4.3 points per h).
+  double automatic_points_step = 0.25;
   // An exit closer than this fraction of the wanted step is no event: the start is on (or within
   // round-off of) the edge, and the step crosses it.
   double event_floor = 1e-9;
