@@ -95,7 +95,7 @@ std::optional<Quantity> parse_quantity(const std::string& text, std::initializer
 StepChoice parse_step(const std::string& text) {
   if (text == "auto") return {StepControl::automatic, Step{}};
   const std::optional<Quantity> q = parse_quantity(text, {"h"});
-  if (!q) throw InputError("--step '" + text + "': expected auto or a number, optionally followed by h");
+  if (!q) throw InputError("--step '" + text + "': expected a number, optionally followed by h, or auto");
   if (!(q->value > 0.0)) throw InputError("--step must be positive, got '" + text + "'");
   return {StepControl::fixed, q->unit == "h" ? Step::relative(q->value) : Step::absolute(q->value)};
 }

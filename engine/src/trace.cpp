@@ -43,8 +43,10 @@ void check_trace_options(const Model& model, Method method, const TraceOptions& 
                      " a path may take");
 }
 
-GeodesicPath trace_png1(const Model& model, const SurfacePoint& start, const Vec3& direction, const TraceOptions& options) {
-  check_trace_options(model, Method::png1, options);
+namespace {
+
+// The png1 tracer's checks of a path's start and direction (InputError).
+void check_png1_start(const Model& model, const SurfacePoint& start, const Vec3& direction) {
   check_surface_point(model.mesh(), start);
   if (!is_finite(direction)) throw InputError("direction is not finite");
   if (!(norm(direction) > 0.0)) throw InputError("direction is zero");
@@ -52,7 +54,28 @@ GeodesicPath trace_png1(const Model& model, const SurfacePoint& start, const Vec
   const Vec3 t = tangential_part(direction, s.normal);
   if (!(norm(t) > tangent_tolerance * norm(direction)))
     throw InputError("direction is parallel to the surface normal at the seed");
+}
+
+}  // namespace
+
+GeodesicPath trace_png1(const Model& model, const SurfacePoint& start, const Vec3& direction, const TraceOptions& options) {
+  check_trace_options(model, Method::png1, options);
+  check_png1_start(model, start, direction);
   return png1::Tracer(model, options).run(start, direction);
+}
+
+PathTracer::PathTracer(const Model& model, Method method, const TraceOptions& options)
+    : model_(model), method_(method), options_(options) {
+  check_trace_options(model, method, options);
+  if (method == Method::png1) png1_ = std::make_unique<png1::Tracer>(model, options_);
+}
+
+PathTracer::~PathTracer() = default;
+
+GeodesicPath PathTracer::trace(const SurfacePoint& start, const Vec3& direction) {
+  if (method_ == Method::straightest) return trace_straightest(model_, start, direction, options_);
+  check_png1_start(model_, start, direction);
+  return png1_->run(start, direction);
 }
 
 GeodesicPath trace(const Model& model, Method method, const SurfacePoint& start, const Vec3& direction,

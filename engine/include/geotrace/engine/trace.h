@@ -2,10 +2,16 @@
 // (docs/mathematics.md §4), and the entry point that dispatches between methods.
 #pragma once
 
+#include <memory>
+
 #include "geotrace/engine/model.h"
 #include "geotrace/engine/path.h"
 
 namespace geotrace {
+
+namespace png1 {
+class Tracer;
+}
 
 enum class Method {
   png1,         // RK4 on dT/ds = -((dN/ds).T) N while stepping on M-hat (the seed paper)
@@ -32,6 +38,26 @@ GeodesicPath trace(const Model& model, Method method, const SurfacePoint& start,
 
 GeodesicPath trace_png1(const Model& model, const SurfacePoint& start, const Vec3& direction,
                         const TraceOptions& options);
+
+// Traces many paths on one model with one method and options, like trace(), reusing its scratch
+// buffers from path to path, so that a path allocates only its own points (the batch engine keeps
+// one per thread). The options are checked once, by the constructor; each path's start and
+// direction by trace(). Not thread-safe: one per thread.
+class PathTracer {
+ public:
+  PathTracer(const Model& model, Method method, const TraceOptions& options);
+  ~PathTracer();
+  PathTracer(const PathTracer&) = delete;
+  PathTracer& operator=(const PathTracer&) = delete;
+
+  GeodesicPath trace(const SurfacePoint& start, const Vec3& direction);
+
+ private:
+  const Model& model_;
+  Method method_;
+  TraceOptions options_;
+  std::unique_ptr<png1::Tracer> png1_;
+};
 
 // The most steps a path may be asked for under the default guard (options.max_steps == 0):
 // length / step for png1, length / h (the mean edge length) for straightest.
