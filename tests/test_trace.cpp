@@ -217,7 +217,8 @@ std::size_t trace_and_check(const Model& m, const PathRequest& request, double d
 }
 
 // Random seeds on vertices, edges and faces, random directions, lengths up to `max_lengths`
-// times the bounding-box diagonal; returns the number of invalid paths.
+// times the bounding-box diagonal, fixed steps of step_in_h h (0: the automatic step at the
+// default tolerance); returns the number of invalid paths.
 std::size_t random_traces(const Model& m, int count, double max_lengths, double step_in_h, unsigned rng_seed,
                           std::size_t* boundary = nullptr, std::size_t* fallback_steps = nullptr) {
   std::mt19937 rng(rng_seed);
@@ -238,8 +239,9 @@ std::size_t random_traces(const Model& m, int count, double max_lengths, double 
       p = SurfacePoint{f, {1 - a - b, a, b}};
     }
     const double length = diag * max_lengths * (0.05 + u(rng));
-    const PathRequest request{Method::png1, p, direction_at_angle(m, p, 360 * u(rng)),
-                              {.length = length, .step = Step::absolute(step_in_h * s.mean_edge_length)}};
+    TraceOptions options{.length = length, .step = Step::absolute(step_in_h * s.mean_edge_length)};
+    if (step_in_h == 0.0) options = {.length = length, .control = StepControl::automatic};
+    const PathRequest request{Method::png1, p, direction_at_angle(m, p, 360 * u(rng)), options};
     GeodesicPath path;
     invalid += trace_and_check(m, request, diag, &path) > 0;
     if (boundary) *boundary += path.termination == Termination::boundary;
@@ -259,6 +261,11 @@ TEST_CASE("Moebius strips and Klein bottles: long paths in all directions stay v
   for (const char* file : {"moebius.obj", "moebius_big.ply"}) CHECK(random_traces(load_model(test::shared_mesh(file)), 60, 5.0, 0.25, 2) == 0);
   const Model klein = make_model(make_klein_bottle(60, 24));
   CHECK(random_traces(klein, 60, 3.0, 0.25, 3) == 0);
+  // The automatic step's events cross twisted edges (and the strip's boundary) as well.
+  std::size_t automatic_boundary = 0;
+  CHECK(random_traces(strip, 60, 5.0, 0.0, 1, &automatic_boundary) == 0);
+  CHECK(automatic_boundary > 0);
+  CHECK(random_traces(klein, 60, 3.0, 0.0, 3) == 0);
 }
 
 TEST_CASE("every real mesh: random seeds on vertices, edges and faces, all directions, all paths valid") {
@@ -271,6 +278,7 @@ TEST_CASE("every real mesh: random seeds on vertices, edges and faces, all direc
     CAPTURE(name);
     const Model m = load_model(test::shared_mesh(file), {.split_nonmanifold = true});
     CHECK(random_traces(m, 24, 2.0, 0.5, 7) == 0);
+    CHECK(random_traces(m, 24, 2.0, 0.0, 8) == 0);
   }
 }
 
