@@ -38,8 +38,10 @@ std::optional<TangentEstimate> EmbeddedRk4Integrator::integrate(const StageSampl
   TangentEstimate out{stages->tangent};
   out.error = delta * (delta / 6.0) * norm(stages->v4 - v5);
   out.accepted = !(out.error > control_.tolerance);
-  // delta (safety^5 tol / err)^(1/5), bounded; a step without error grows by the most.
-  const double ratio = out.error > 0.0 ? control_.safety * std::pow(control_.tolerance / out.error, 0.2) : control_.max_growth;
+  // delta safety (tol / err)^(1/5), bounded; an error below tol (safety / max_growth)^5 grows the
+  // step by the most without the power (most steps: they end on edges long before the tolerance).
+  const double ratio = !(out.error > growth_error_) ? control_.max_growth
+                                                   : control_.safety * std::pow(control_.tolerance / out.error, 0.2);
   out.proposed_length = delta * std::clamp(ratio, control_.max_shrink, control_.max_growth);
   return out;
 }

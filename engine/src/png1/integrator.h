@@ -7,6 +7,7 @@
 // that is too long and propose the next step's length.
 #pragma once
 
+#include <cmath>
 #include <optional>
 
 #include "geotrace/mesh/vec3.h"
@@ -79,12 +80,14 @@ class EmbeddedRk4Integrator final : public TangentIntegrator {
     double max_growth;  // the next step at most this many times longer
     double max_shrink;  // a rejected step retried at least this fraction as long
   };
-  explicit EmbeddedRk4Integrator(const Control& control) : control_(control) {}
+  explicit EmbeddedRk4Integrator(const Control& control)
+      : control_(control), growth_error_(control.tolerance * std::pow(control.safety / control.max_growth, 5)) {}
   std::optional<TangentEstimate> integrate(const StageSamples& samples, const Vec3& t, const Vec3& rate,
                                            double delta) const override;
 
  private:
   Control control_;
+  double growth_error_;  // errors up to this grow the step by max_growth
 };
 
 }  // namespace geotrace::png1

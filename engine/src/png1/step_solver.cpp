@@ -104,8 +104,10 @@ void StepSolver::bound_section_error(const SectionPlane& plane, double delta, St
   const double tolerance = options_.tolerance.length(mean_edge_);
   out.error = section_error;
   out.accepted = !(section_error > tolerance);
-  // This error is O(delta^3): its own controller exponent.
-  const double ratio = tuning_.automatic_safety * std::cbrt(tolerance / section_error);
+  // This error is O(delta^3): its own controller exponent (no root where the step grows by the most).
+  const double growth = tuning_.automatic_growth, safety = tuning_.automatic_safety;
+  if (!(section_error * growth * growth * growth > tolerance * safety * safety * safety)) return;
+  const double ratio = safety * std::cbrt(tolerance / section_error);
   out.proposed_length = std::min(out.proposed_length, delta * std::max(ratio, tuning_.automatic_shrink));
 }
 
