@@ -253,12 +253,13 @@ Omega omega_jet(double s) noexcept {
 // h = l_a + l_b - 2 l_a l_b; W is 0/0 only at the corners and 1/h is singular only at corner c,
 // where W = 0: there the term (weighted by 6 l0 l1 l2, which vanishes with its first partials) is
 // left out.
+// `inv_sigma` is 1 / sigma, shared by the three edges.
 template <int order, int a, int b, int c, class V>
-void add_interior_term(const V& A1, const V& B1, const Bary l, double sigma, V& value, V d[3],
+void add_interior_term(const V& A1, const V& B1, const Bary l, double sigma, double inv_sigma, V& value, V d[3],
                        V dd[3][3]) noexcept {
   const double h = l[a] + l[b] - 2 * l[a] * l[b];
   if (!(std::abs(sigma) > 1e-300) || !(std::abs(h) > 1e-300)) return;
-  const double inv_sigma = 1.0 / sigma, inv_h = 1.0 / h;
+  const double inv_h = 1.0 / h;
   const double W = l[a] * l[b] * inv_sigma;
   const double p = (1 - l[b]) * l[a], q = (1 - l[a]) * l[b];
   const V I = (p * A1 + q * B1) * inv_h;
@@ -303,10 +304,10 @@ void add_interior_term(const V& A1, const V& B1, const Bary l, double sigma, V& 
 }
 
 // The tangent point next to corner x toward corner y, c = X + omega(l_v) (Y - X), v the third
-// corner: its Bernstein weight 3 l_x^2 l_y does not depend on l_v.
+// corner: its Bernstein weight 3 l_x^2 l_y does not depend on l_v. `o` is omega's jet at l_v
+// (each coordinate's serves two tangent points).
 template <int order, int x, int y, int v, class V>
-void add_tangent_term(const V& X, const V& Y, const Bary l, V d[3], V dd[3][3], V& cp) noexcept {
-  const Omega o = omega_jet<order>(l[v]);
+void add_tangent_term(const Omega& o, const V& X, const V& Y, const Bary l, V d[3], V dd[3][3], V& cp) noexcept {
   const V diff = Y - X;
   cp = X + o.w * diff;
   if constexpr (order >= 1) {
@@ -329,18 +330,19 @@ Jet<V> patch_jet(const std::array<V, 3>& corner, const std::array<std::array<V, 
   // Edge k = (a, b) opposite c: t_ac = A[k][0] -> B[k][0] with omega(l_b), t_bc = B[k][2] -> A[k][2]
   // with omega(l_a).
   V c210{}, c120{}, c021{}, c012{}, c102{}, c201{}, c111{};
-  add_tangent_term<order, 0, 2, 1>(A[0][0], B[0][0], l, j.d, j.dd, c201);  // edge 0: t_02
-  add_tangent_term<order, 1, 2, 0>(B[0][2], A[0][2], l, j.d, j.dd, c021);  //         t_12
-  add_tangent_term<order, 1, 0, 2>(A[1][0], B[1][0], l, j.d, j.dd, c120);  // edge 1: t_10
-  add_tangent_term<order, 2, 0, 1>(B[1][2], A[1][2], l, j.d, j.dd, c102);  //         t_20
-  add_tangent_term<order, 2, 1, 0>(A[2][0], B[2][0], l, j.d, j.dd, c012);  // edge 2: t_21
-  add_tangent_term<order, 0, 1, 2>(B[2][2], A[2][2], l, j.d, j.dd, c210);  //         t_01
+  const Omega o0 = omega_jet<order>(l[0]), o1 = omega_jet<order>(l[1]), o2 = omega_jet<order>(l[2]);
+  add_tangent_term<order, 0, 2, 1>(o1, A[0][0], B[0][0], l, j.d, j.dd, c201);  // edge 0: t_02
+  add_tangent_term<order, 1, 2, 0>(o0, B[0][2], A[0][2], l, j.d, j.dd, c021);  //         t_12
+  add_tangent_term<order, 1, 0, 2>(o2, A[1][0], B[1][0], l, j.d, j.dd, c120);  // edge 1: t_10
+  add_tangent_term<order, 2, 0, 1>(o1, B[1][2], A[1][2], l, j.d, j.dd, c102);  //         t_20
+  add_tangent_term<order, 2, 1, 0>(o0, A[2][0], B[2][0], l, j.d, j.dd, c012);  // edge 2: t_21
+  add_tangent_term<order, 0, 1, 2>(o2, B[2][2], A[2][2], l, j.d, j.dd, c210);  //         t_01
   // The interior point; its partials go straight into the surface's with weight B111 = 6 l0 l1 l2.
-  const double sigma = l[0] * l[1] + l[1] * l[2] + l[2] * l[0];
+  const double sigma = l[0] * l[1] + l[1] * l[2] + l[2] * l[0], inv_sigma = 1.0 / sigma;
   V db111[3]{}, ddb111[3][3]{};
-  add_interior_term<order, 0, 1, 2>(A[0][1], B[0][1], l, sigma, c111, db111, ddb111);
-  add_interior_term<order, 1, 2, 0>(A[1][1], B[1][1], l, sigma, c111, db111, ddb111);
-  add_interior_term<order, 2, 0, 1>(A[2][1], B[2][1], l, sigma, c111, db111, ddb111);
+  add_interior_term<order, 0, 1, 2>(A[0][1], B[0][1], l, sigma, inv_sigma, c111, db111, ddb111);
+  add_interior_term<order, 1, 2, 0>(A[1][1], B[1][1], l, sigma, inv_sigma, c111, db111, ddb111);
+  add_interior_term<order, 2, 0, 1>(A[2][1], B[2][1], l, sigma, inv_sigma, c111, db111, ddb111);
   const V &c300 = corner[0], &c030 = corner[1], &c003 = corner[2];
   const double a = l[0], b = l[1], c = l[2];
   const double aa = a * a, bb = b * b, cc = c * c, ab = a * b, bc = b * c, ac = a * c;
