@@ -399,6 +399,33 @@ TEST_CASE("bad input: length <= 0 or not finite, step <= 0, or too many steps ex
   check_api("expmap radius", [&] { compute_expmap(model, seed, e); }, "radius must be a positive finite number");
 }
 
+TEST_CASE("bad input: automatic step tolerances not positive or finite, or with --adaptive, exit 1") {
+  if (test::skip_without_shared_meshes()) return;
+  const std::string mesh = test::shared_mesh("sphere.obj");
+  const auto t = [&](const std::string& rest) { return "trace " + mesh + " --seed v:0 --dir 1,0,0 --length 1 " + rest; };
+  for (const char* tolerance : {"0", "-1e-4h", "nan", "inf", "abc", "1e-4hh"})
+    check_cli_out(t("--step auto --tolerance " + std::string(tolerance)), 1, "--tolerance");
+  check_cli_out(t("--step auto --adaptive"), 1, "exclude each other");
+  check_cli_out(t("--step Auto"), 1, "or auto");
+  check_cli_out("expmap " + mesh + " --seed v:0 --radius 0.5 --step auto --tolerance 0", 1, "--tolerance", "disc.obj");
+
+  const Model model = load_model(mesh);
+  const SurfacePoint seed = resolve_seed(model, parse_seed("v:0"));
+  TraceOptions o{.length = 1.0, .control = StepControl::automatic};
+  for (const double tolerance : {0.0, -1.0, nan_value, inf_value}) {
+    o.tolerance = Length::absolute(tolerance);
+    check_api("tolerance", [&] { trace(model, Method::png1, seed, {1, 0, 0}, o); },
+              "tolerance must be a positive finite number");
+  }
+  o.tolerance = default_tolerance;
+  o.adaptive = true;
+  check_api("adaptive and automatic", [&] { trace(model, Method::png1, seed, {1, 0, 0}, o); }, "exclude each other");
+  // The automatic step ignores the fixed step's value.
+  o.adaptive = false;
+  o.step = Step::absolute(0.0);
+  CHECK(trace(model, Method::png1, seed, {1, 0, 0}, o).termination == Termination::length);
+}
+
 TEST_CASE("bad input: --threads 0 and --directions 0 are usage errors (exit 2)") {
   if (test::skip_without_shared_meshes()) return;
   const std::string mesh = test::shared_mesh("sphere.obj");
