@@ -37,6 +37,12 @@ std::vector<double> run_jobs(const Model& m, int first, int count) {
       out.push_back(p.length_mesh);
       out.push_back(p.points.back().xyz.x);
     }
+    TraceOptions automatic = options;  // and the automatic step, through a reused tracer
+    automatic.control = StepControl::automatic;
+    PathTracer tracer(m, Method::png1, automatic);
+    const GeodesicPath p = tracer.trace(start, direction_at_angle(m, start, 17.0 * i));
+    out.push_back(p.length_mesh);
+    out.push_back(p.points.back().xyz.x);
   }
   return out;
 }
