@@ -471,3 +471,19 @@ TEST_CASE("the automatic step's own error falls with its tolerance") {
   CHECK(steps[0] < steps[1]);
   CHECK(steps[1] < steps[2]);
 }
+
+TEST_CASE("a PathTracer reused from path to path gives trace()'s paths exactly") {
+  const Model m = exact(make_torus(25, 12, 3.0, 1.0));
+  for (const StepControl control : {StepControl::fixed, StepControl::automatic}) {
+    const TraceOptions options{.length = 6.0, .step = Step::relative(0.25), .control = control};
+    PathTracer tracer(m, Method::png1, options);
+    for (std::uint32_t v = 0; v < m.mesh().vertex_count(); v += 23) {
+      const SurfacePoint p = vertex_point(m, v);
+      const Vec3 dir = direction_at_angle(m, p, 11.0 * v);
+      const GeodesicPath a = tracer.trace(p, dir), b = trace(m, Method::png1, p, dir, options);
+      REQUIRE(a.points.size() == b.points.size());
+      for (std::size_t i = 0; i < a.points.size(); ++i) CHECK(a.points[i].xyz == b.points[i].xyz);
+      CHECK(a.steps == b.steps);
+    }
+  }
+}
