@@ -6,7 +6,8 @@
 // alone needs no folder.
 //
 //   bench_robust [--traces N] [--quick] [--threads T] [--max-steps N] [--max-faces N]
-//                [--rng-seed S] [--steps LO,HI] [--out FILE.json] [--shared DIR]
+//                [--rng-seed S] [--steps LO,HI] [--tolerances LO,HI] [--auto-share P]
+//                [--out FILE.json] [--shared DIR]
 //                [--mesh NAME]... [--method png1|straightest] [--allow KIND]...
 //   bench_robust --mesh NAME --method M --trace I     one trace: its inputs, its checks and
 //                                                      the geotrace command that repeats it
@@ -16,6 +17,8 @@
 // keeps what it finished). --quick (the ctest): 150 traces, max steps 1000, max faces 5000.
 // --allow KIND: failures of that kind are counted and printed but do not fail the run.
 // --steps LO,HI: the png1 step range in units of h (default 0.015625,2).
+// --tolerances LO,HI: the automatic step's tolerance range in units of h (default 1e-9,0.0001);
+// --auto-share P: the share of png1 traces with the automatic step (default 0.25).
 //
 // Meshes: every .obj, .ply and .off of the shared folder (all loaded with split_nonmanifold,
 // which changes nothing on a manifold mesh and mends the teapot), then gen:moebius (48 x 2,
@@ -34,7 +37,11 @@
 //   length     uniform in (0, 10 D], D the bounding-box diagonal;
 //   step       log-uniform in [h/64, 2h] (--steps), h the mean edge length (png1 only);
 //   options    png1 only: parametric projection with probability 1/4 (else the default normal
-//              projection), the adaptive step with probability 1/8.
+//              projection), the adaptive step with probability 1/8;
+//   control    png1 only, drawn last: the automatic step (StepControl::automatic, no adaptive)
+//              with probability 1/4 (--auto-share), its tolerance log-uniform in [1e-9 h, 1e-4 h]
+//              (--tolerances), the range the Table 1 benchmark sweeps; its traces are also
+//              counted on their own ("automatic" in the JSON, "auto" rows in the table).
 // Every trace runs with TraceOptions::max_steps = the cap (max steps for png1, max faces for
 // straightest, whose steps are faces crossed), so the run is bounded; a path stopped there ends
 // with Termination::max_steps, a valid ending counted apart. Also counted apart: png1's fallback
@@ -101,6 +108,8 @@ struct Config {
   std::size_t max_steps = 1000, max_faces = 20000;
   std::uint32_t allowed = 0;  // bit per kind that does not fail the run
   std::array<double, 2> step_range{1.0 / 64, 2.0};  // png1 steps, in units of h
+  std::array<double, 2> tolerance_range{1e-9, 1e-4};  // automatic steps' tolerances, in units of h
+  double auto_share = 0.25;                           // png1 traces with the automatic step
   int threads = 0;
   std::uint64_t rng_seed = 1;
   bool quick = false;
@@ -181,6 +190,15 @@ Input make_input(const MeshCase& m, const Config& cfg, std::size_t index, Method
   in.options.step = Step::absolute(m.model.mean_edge_length() * std::exp2(lo + (hi - lo) * unit(rng)));
   in.options.projection = rng() % 4 == 0 ? Projection::parametric : Projection::normal;
   in.options.adaptive = rng() % 8 == 0;
+  // Drawn last, so the draws above (and straightest's inputs) are those of the fixed-step mix.
+  const double lo_tol = std::log(cfg.tolerance_range[0]), hi_tol = std::log(cfg.tolerance_range[1]);
+  const bool automatic = unit(rng) < cfg.auto_share;
+  const double tolerance = std::exp(lo_tol + (hi_tol - lo_tol) * unit(rng));
+  if (method == Method::png1 && automatic) {
+    in.options.control = StepControl::automatic;
+    in.options.tolerance = Length::relative(tolerance);
+    in.options.adaptive = false;
+  }
   in.options.max_steps = cap(cfg, method);
   return in;
 }
@@ -235,6 +253,27 @@ struct Counts {
     max_trace_s = std::max(max_trace_s, o.max_trace_s);
     max_surface_gap = std::max(max_surface_gap, o.max_surface_gap);
   }
+  // One trace's path (empty if it threw) and verdict.
+  void count(const GeodesicPath& path, const Verdict& v, double seconds, std::uint32_t allowed) {
+    max_trace_s = std::max(max_trace_s, seconds);
+    ++traces;
+    steps += path.steps;
+    points += path.points.size();
+    fallback_steps += path.fallback_steps;
+    fallback_traces += path.fallback_steps > 0;
+    if (!(v.kinds & (1u << exception_thrown))) ++terminations[std::size_t(path.termination) & 3];
+    max_surface_gap = std::max(max_surface_gap, v.surface_gap);
+    if (v.kinds == 0) return;
+    ++failed;
+    failing += (v.kinds & ~allowed) != 0;
+    for (std::size_t k = 0; k < kind_count; ++k) failures[k] += (v.kinds >> k) & 1u;
+  }
+};
+
+// A mesh and method's counts, and those of its traces with the automatic step (png1 only).
+struct Tally {
+  Counts all, automatic;
+  void add(const Tally& o) { all.add(o.all), automatic.add(o.automatic); }
 };
 
 const char* method_name(Method m) { return m == Method::png1 ? "png1" : "straightest"; }
@@ -244,7 +283,10 @@ std::string command_line(const MeshCase& m, Method method, const Input& in) {
   if (m.path.empty()) return "";
   std::string c = "geotrace trace " + m.path + (m.split ? " --split-nonmanifold" : "") + " --seed " + in.seed.text +
                   " --angle " + number(in.angle) + " --length " + number(in.options.length) + " --method " + method_name(method);
-  if (method == Method::png1) {
+  if (method == Method::png1 && in.options.control == StepControl::automatic) {
+    c += " --step auto --tolerance " + number(in.options.tolerance.value) + "h";
+    if (in.options.projection == Projection::parametric) c += " --projection parametric";
+  } else if (method == Method::png1) {
     c += " --step " + number(in.options.step.value);
     if (in.options.projection == Projection::parametric) c += " --projection parametric";
     if (in.options.adaptive) c += " --adaptive";
@@ -270,20 +312,24 @@ json failure_json(const MeshCase& m, Method method, const Config& cfg, const Fai
           {"step", in.options.step.value},
           {"projection", in.options.projection == Projection::normal ? "normal" : "parametric"},
           {"adaptive", in.options.adaptive},
+          {"control", in.options.control == StepControl::automatic ? "automatic" : "fixed"},
+          {"tolerance_in_h", in.options.tolerance.value},
           {"repeat", "bench_robust --mesh " + m.name + " --method " + method_name(method) + " --trace " + std::to_string(f.index) +
                          " --rng-seed " + std::to_string(cfg.rng_seed) + " --max-steps " + std::to_string(cfg.max_steps) +
                          " --max-faces " + std::to_string(cfg.max_faces) + " --steps " + number(cfg.step_range[0]) + "," +
-                         number(cfg.step_range[1])},
+                         number(cfg.step_range[1]) +
+                         " --tolerances " + number(cfg.tolerance_range[0]) + "," + number(cfg.tolerance_range[1]) +
+                         " --auto-share " + number(cfg.auto_share)},
           {"geotrace", command_line(m, method, in)}};
 }
 
 // Traces 0 .. n - 1 of one mesh with one method.
-Counts run(const MeshCase& m, Method method, const Config& cfg, std::vector<Failure>& kept) {
-  tbb::enumerable_thread_specific<Counts> local;
+Tally run(const MeshCase& m, Method method, const Config& cfg, std::vector<Failure>& kept) {
+  tbb::enumerable_thread_specific<Tally> local;
   std::mutex mutex;
   std::array<std::vector<Failure>, kind_count> by_kind;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cfg.traces, 16), [&](const tbb::blocked_range<std::size_t>& r) {
-    Counts& c = local.local();
+    Tally& c = local.local();
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const Input in = make_input(m, cfg, i, method);
       const auto t0 = Clock::now();
@@ -295,21 +341,13 @@ Counts run(const MeshCase& m, Method method, const Config& cfg, std::vector<Fail
       } catch (const std::exception& e) {
         v.fail(exception_thrown, e.what());
       }
-      c.max_trace_s = std::max(c.max_trace_s, seconds_since(t0));
-      ++c.traces;
-      c.steps += path.steps;
-      c.points += path.points.size();
-      c.fallback_steps += path.fallback_steps;
-      c.fallback_traces += path.fallback_steps > 0;
-      if (!(v.kinds & (1u << exception_thrown))) ++c.terminations[std::size_t(path.termination) & 3];
-      c.max_surface_gap = std::max(c.max_surface_gap, v.surface_gap);
+      const double seconds = seconds_since(t0);
+      c.all.count(path, v, seconds, cfg.allowed);
+      if (in.options.control == StepControl::automatic) c.automatic.count(path, v, seconds, cfg.allowed);
       if (v.kinds == 0) continue;
-      ++c.failed;
-      c.failing += (v.kinds & ~cfg.allowed) != 0;
       std::lock_guard lock(mutex);
       for (std::size_t k = 0; k < kind_count; ++k) {
         if (!(v.kinds & (1u << k))) continue;
-        ++c.failures[k];
         auto& list = by_kind[k];
         list.push_back({i, k, v.details[k]});
         // The smallest indices stay: the same cases whatever the thread count.
@@ -318,8 +356,8 @@ Counts run(const MeshCase& m, Method method, const Config& cfg, std::vector<Fail
       }
     }
   });
-  Counts total;
-  for (const Counts& c : local) total.add(c);
+  Tally total;
+  for (const Tally& c : local) total.add(c);
   for (const auto& list : by_kind) kept.insert(kept.end(), list.begin(), list.end());
   return total;
 }
@@ -366,9 +404,23 @@ using bench::machine_json;
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "bench_robust: " << why
             << "\nusage: bench_robust [--traces N] [--quick] [--threads T] [--max-steps N] [--max-faces N] [--rng-seed S]"
-               " [--steps LO,HI] [--out FILE.json] [--shared DIR] [--mesh NAME]... [--method png1|straightest] [--allow KIND]..."
+               " [--steps LO,HI] [--tolerances LO,HI] [--auto-share P] [--out FILE.json] [--shared DIR] [--mesh NAME]... [--method png1|straightest] [--allow KIND]..."
                " [--trace I]\n";
   std::exit(2);
+}
+
+// --steps or --tolerances LO,HI: 0 < LO <= HI, in units of h.
+std::array<double, 2> range(const std::string& option, const std::string& v) {
+  const std::size_t comma = v.find(',');
+  std::array<double, 2> r{};
+  try {
+    r = {std::stod(v.substr(0, comma)), std::stod(v.substr(comma + 1))};
+  } catch (const std::exception&) {
+    usage(option + " '" + v + "': expected LO,HI in units of h");
+  }
+  if (comma == std::string::npos || !(r[0] > 0.0) || !(r[1] >= r[0]) || !std::isfinite(r[1]))
+    usage(option + " '" + v + "': expected 0 < LO <= HI, in units of h");
+  return r;
 }
 
 Config parse(int argc, char** argv) {
@@ -406,17 +458,16 @@ Config parse(int argc, char** argv) {
     else if (a == "--rng-seed") cfg.rng_seed = count();
     else if (a == "--trace") cfg.single = count();
     else if (a == "--quick") cfg.quick = true;
-    else if (a == "--steps") {
+    else if (a == "--steps") cfg.step_range = range(a, value());
+    else if (a == "--tolerances") cfg.tolerance_range = range(a, value());
+    else if (a == "--auto-share") {
       const std::string v = value();
-      const std::size_t comma = v.find(',');
       try {
-        cfg.step_range = {std::stod(v.substr(0, comma)), std::stod(v.substr(comma + 1))};
+        cfg.auto_share = std::stod(v);
       } catch (const std::exception&) {
-        usage("--steps '" + v + "': expected LO,HI in units of h");
+        cfg.auto_share = -1.0;
       }
-      if (comma == std::string::npos || !(cfg.step_range[0] > 0.0) || !(cfg.step_range[1] >= cfg.step_range[0]) ||
-          !std::isfinite(cfg.step_range[1]))
-        usage("--steps '" + v + "': expected 0 < LO <= HI, in units of h");
+      if (!(cfg.auto_share >= 0.0 && cfg.auto_share <= 1.0)) usage("--auto-share '" + v + "': expected a number in [0, 1]");
     }
     else if (a == "--out") cfg.out = value();
     else if (a == "--shared") cfg.shared = value();
@@ -447,6 +498,7 @@ int run_single(const Config& cfg) {
             << ")\n  angle " << in.angle << ", direction (" << in.direction.x << ", " << in.direction.y << ", " << in.direction.z
             << ")\n  length " << in.options.length << ", step " << in.options.step.value << ", projection "
             << (in.options.projection == Projection::normal ? "normal" : "parametric") << (in.options.adaptive ? ", adaptive" : "")
+            << (in.options.control == StepControl::automatic ? ", automatic step, tolerance " + number(in.options.tolerance.value) + "h" : "")
             << ", max steps " << in.options.max_steps << "\n";
   if (!m.path.empty()) std::cout << "  " << command_line(m, method, in) << "\n";
   Verdict v;
@@ -475,9 +527,37 @@ json failures_json(const Counts& c) {
   return fails;
 }
 
+json counts_json(const Counts& c) {
+  return {{"traces", c.traces},
+          {"steps", c.steps},
+          {"fallback_steps", c.fallback_steps},
+          {"fallback_traces", c.fallback_traces},
+          {"points", c.points},
+          {"terminations", terminations_json(c)},
+          {"failed_traces", c.failed},
+          {"failed_traces_not_allowed", c.failing},
+          {"failures", failures_json(c)},
+          {"max_trace_s", c.max_trace_s},
+          {"max_surface_gap", c.max_surface_gap}};
+}
+
+// A mesh and method's JSON: all its traces, and (png1) those with the automatic step apart.
+json method_json(const Tally& t, Method method, double time) {
+  json j = counts_json(t.all);
+  j["time_s"] = time;
+  if (method == Method::png1) j["automatic"] = counts_json(t.automatic);
+  return j;
+}
+
+void print_row(const std::string& mesh, const char* method, const Counts& c, double time) {
+  std::printf("%-24s %-11s %7zu %10zu %8zu %7zu %8zu %8zu %6zu %6zu %7.1f\n", mesh.c_str(), method, c.traces, c.steps,
+              c.fallback_steps, c.terminations[0], c.terminations[1], c.terminations[2], c.terminations[3], c.failed, time);
+}
+
 // The whole report, rewritten after every mesh.
-void write_report(const Config& cfg, int threads, const Counts& grand, double time, bool complete, const json& meshes,
+void write_report(const Config& cfg, int threads, const Tally& tally, double time, bool complete, const json& meshes,
                   const json& failures) {
+  const Counts& grand = tally.all;
   json allowed = json::array();
   for (std::size_t k = 0; k < kind_count; ++k)
     if (cfg.allowed & (1u << k)) allowed.push_back(kind_name(k));
@@ -489,6 +569,8 @@ void write_report(const Config& cfg, int threads, const Counts& grand, double ti
                       {"straightest_max_faces", cfg.max_faces},
                       {"rng_seed", cfg.rng_seed},
                       {"png1_steps_in_h", cfg.step_range},
+                      {"png1_automatic_share", cfg.auto_share},
+                      {"png1_automatic_tolerances_in_h", cfg.tolerance_range},
                       {"threads", threads},
                       {"quick", cfg.quick},
                       {"allowed", allowed},
@@ -504,6 +586,7 @@ void write_report(const Config& cfg, int threads, const Counts& grand, double ti
                       {"failed_traces_not_allowed", grand.failing},
                       {"failures", failures_json(grand)},
                       {"terminations", terminations_json(grand)},
+                      {"automatic", counts_json(tally.automatic)},
                       {"time_s", time}}},
                     {"meshes", meshes},
                     {"failing_cases", failures}};
@@ -539,7 +622,7 @@ int main(int argc, char** argv) {
   const int threads = cfg.threads > 0 ? cfg.threads : tbb::info::default_concurrency();
   tbb::task_arena arena(threads);
   json meshes = json::array(), failures = json::array();
-  Counts grand;
+  Tally grand;
   const auto start = Clock::now();
   std::printf("%-24s %-11s %7s %10s %8s %7s %8s %8s %6s %6s %7s\n", "mesh", "method", "traces", "steps", "fallback", "length",
               "boundary", "maxsteps", "degen", "failed", "time s");
@@ -567,32 +650,24 @@ int main(int argc, char** argv) {
     for (const Method method : cfg.methods) {
       std::vector<Failure> kept;
       const auto t0 = Clock::now();
-      Counts c;
+      Tally c;
       arena.execute([&] { c = run(m, method, cfg, kept); });
       const double time = seconds_since(t0);
       grand.add(c);
-      row[method_name(method)] = {{"traces", c.traces},
-                                  {"steps", c.steps},
-                                  {"fallback_steps", c.fallback_steps},
-                                  {"fallback_traces", c.fallback_traces},
-                                  {"points", c.points},
-                                  {"terminations", terminations_json(c)},
-                                  {"failed_traces", c.failed},
-                                  {"failures", failures_json(c)},
-                                  {"time_s", time},
-                                  {"max_trace_s", c.max_trace_s},
-                                  {"max_surface_gap", c.max_surface_gap}};
+      row[method_name(method)] = method_json(c, method, time);
       for (const Failure& f : kept) failures.push_back(failure_json(m, method, cfg, f));
-      std::printf("%-24s %-11s %7zu %10zu %8zu %7zu %8zu %8zu %6zu %6zu %7.1f\n", m.name.c_str(), method_name(method), c.traces,
-                  c.steps, c.fallback_steps, c.terminations[0], c.terminations[1], c.terminations[2], c.terminations[3], c.failed, time);
+      print_row(m.name, method_name(method), c.all, time);
+      if (method == Method::png1) print_row("", "  of it auto", c.automatic, 0.0);
       for (const Failure& f : kept) std::printf("    trace %zu: %s\n", f.index, f.detail.c_str());
       std::fflush(stdout);
     }
     meshes.push_back(std::move(row));
     if (!cfg.out.empty()) write_report(cfg, threads, grand, seconds_since(start), name == names.back(), meshes, failures);
   }
+  const Counts& all = grand.all;
   std::printf("total: %zu traces, %zu steps (%zu fallback steps in %zu traces), %zu failed (%zu of a kind not allowed), %.1f s on %d threads\n",
-              grand.traces, grand.steps, grand.fallback_steps, grand.fallback_traces, grand.failed, grand.failing,
-              seconds_since(start), threads);
-  return grand.failing == 0 ? 0 : 1;
+              all.traces, all.steps, all.fallback_steps, all.fallback_traces, all.failed, all.failing, seconds_since(start), threads);
+  std::printf("of them png1 with the automatic step: %zu traces, %zu steps, %zu failed (%zu of a kind not allowed)\n",
+              grand.automatic.traces, grand.automatic.steps, grand.automatic.failed, grand.automatic.failing);
+  return all.failing == 0 ? 0 : 1;
 }
