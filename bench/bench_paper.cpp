@@ -2,7 +2,8 @@
 // the straightest-geodesic baseline, plus tracing throughput and preprocessing at scale.
 //
 //   bench_paper [--quick] [--out DIR] [--shared DIR]   measure; writes table1.json, fig8.json,
-//                                                      fig13.json, fig16.json, throughput.json
+//                                                      fig13.json, fig16.json, throughput.json,
+//                                                      costs.json
 //
 // It only measures: bench/summarize.py writes summary.md and the plot tables from the JSON files.
 // --quick is a smoke run of a few seconds: tiny workloads, every surface and every output.
@@ -17,6 +18,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -355,15 +357,59 @@ double fitted_slope(const std::vector<double>& x, const std::vector<double>& y) 
 }
 
 // ---------------------------------------------------------------------------------------------
-// Table 1.
+// Table 1, and beside it the automatic step at a sweep of tolerances: with the fixed steps, the
+// adaptive rule and straightest, the Pareto front of deviation against time per path.
 
+// A png1 variant: a fixed step (in units of h), the paper's adaptive rule from a base step, or
+// the automatic step (StepControl::automatic) at a tolerance in units of h.
 struct StepSpec {
   std::string name;
-  double in_h;
-  bool adaptive;
+  double in_h = 0.0;  // the fixed step, or the adaptive rule's base step
+  bool adaptive = false;
+  double tolerance_in_h = 0.0;  // > 0: the automatic step with this tolerance
+  bool automatic() const { return tolerance_in_h > 0.0; }
 };
 const std::vector<StepSpec> paper_steps = {
-    {"h/2", 0.5, false}, {"h/4", 0.25, false}, {"h/8", 0.125, false}, {"h/16", 0.0625, false}, {"adaptive", 0.5, true}};
+    {"h/2", 0.5}, {"h/4", 0.25}, {"h/8", 0.125}, {"h/16", 0.0625}, {"adaptive", 0.5, true}};
+
+// "auto 1e-6h", "auto 2.5e-7h": the automatic step's row name at a tolerance.
+std::string automatic_name(double tolerance_in_h) {
+  const int exponent = int(std::floor(std::log10(tolerance_in_h) + 1e-9));
+  char text[48];
+  std::snprintf(text, sizeof text, "auto %ge%dh", tolerance_in_h / std::pow(10.0, exponent), exponent);
+  return text;
+}
+
+// The tolerances swept (1e-4 h .. 1e-9 h, the range issue 13 asks for), with the library's
+// default among them: the targets are read at the default.
+static_assert(default_tolerance.unit == Length::Unit::mean_edge, "the sweep is in units of h");
+std::vector<StepSpec> automatic_steps() {
+  std::vector<double> tolerances = {1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9};
+  if (std::find(tolerances.begin(), tolerances.end(), default_tolerance.value) == tolerances.end()) {
+    tolerances.push_back(default_tolerance.value);
+    std::sort(tolerances.rbegin(), tolerances.rend());
+  }
+  std::vector<StepSpec> specs;
+  for (const double t : tolerances) specs.push_back({automatic_name(t), 0.0, false, t});
+  return specs;
+}
+
+// Table 1's png1 variants: the paper's five, then the automatic step at each tolerance.
+std::vector<StepSpec> table1_steps() {
+  std::vector<StepSpec> steps = paper_steps;
+  for (const StepSpec& s : automatic_steps()) steps.push_back(s);
+  return steps;
+}
+
+BatchOptions step_options(const StepSpec& step, double length, double h, int threads) {
+  BatchOptions o = batch_options(Method::png1, length, step.in_h * h, step.adaptive, threads);
+  if (step.automatic()) {
+    o.trace.step = TraceOptions{}.step;  // unused by the automatic step
+    o.trace.control = StepControl::automatic;
+    o.trace.tolerance = Length::relative(step.tolerance_in_h);
+  }
+  return o;
+}
 
 // The paper's Table 1: its meshes and its (delta_L, time) at h/2, h/4, h/8, h/16 and adaptive.
 struct PaperRow {
@@ -385,46 +431,50 @@ const std::array<PaperRow, 4> paper_table1 = {{
                                   {0.139749, 0.206672, 0.425581, 0.888576, 0.213495}},
 }};
 // clang-format on
+constexpr std::size_t paper_workload_paths = 6000;
 
 const PaperRow& paper_row(const std::string& surface) {
   return *std::find_if(paper_table1.begin(), paper_table1.end(),
                        [&](const PaperRow& r) { return r.surface == surface; });
 }
 
+// Sums over the deviation paths for each png1 variant (`truth` has straightest last).
 struct Table1Deviations {
-  std::array<DeviationSum, 6> truth;      // from the true geodesic: png1 h/2 .. adaptive, straightest
-  std::array<DeviationSum, 5> fine_step;  // png1 from its own path at step h/128 on M-hat
+  std::vector<DeviationSum> truth;      // from the true geodesic
+  std::vector<DeviationSum> fine_step;  // png1 from its own path at step h/128 on M-hat
   // Sums of |len(gamma) - len(gamma-hat)| over the same paths, with the normal projection (the
   // default) and the parametric one.
-  std::array<double, 5> delta_L_normal{}, delta_L_parametric{};
+  std::vector<double> delta_L_normal, delta_L_parametric;
+  explicit Table1Deviations(std::size_t variants)
+      : truth(variants + 1), fine_step(variants), delta_L_normal(variants), delta_L_parametric(variants) {}
 };
 
 constexpr double fine_step_in_h = 1.0 / 128;
 
-// Deviations of the five png1 variants and the straightest baseline over `jobs`, each reference
-// geodesic computed once and shared by all six, in chunks so that memory stays small; and, on
-// the jobs whose direction index is a multiple of `fine_stride`, the png1 variants' distance
-// from the png1 path at step h/128 (the tracer's own error in the step, without M-hat's error).
-Table1Deviations table1_deviations(const Surface& s, const std::vector<BatchJob>& jobs, std::size_t fine_stride) {
+// Deviations of the png1 variants and the straightest baseline over `jobs`, each reference
+// geodesic computed once and shared by all, in chunks so that memory stays small; and, on the
+// jobs whose direction index is a multiple of `fine_stride`, the png1 variants' distance from the
+// png1 path at step h/128 (the tracer's own error in the step, without M-hat's error).
+Table1Deviations table1_deviations(const Surface& s, const std::vector<StepSpec>& steps,
+                                   const std::vector<BatchJob>& jobs, std::size_t fine_stride) {
   const Model& m = s.model;
   const double h = m.mean_edge_length();
-  Table1Deviations totals;
+  const std::size_t png1 = steps.size();
+  Table1Deviations totals(png1);
   constexpr std::size_t chunk = 600;
   for (std::size_t base = 0; base < jobs.size(); base += chunk) {
     const std::vector<BatchJob> part(jobs.begin() + std::ptrdiff_t(base),
                                      jobs.begin() + std::ptrdiff_t(std::min(jobs.size(), base + chunk)));
-    std::array<std::vector<Curve>, 6> curves;
-    for (std::size_t v = 0; v < 6; ++v) {
-      const Method method = v < 5 ? Method::png1 : Method::straightest;
-      const BatchOptions options =
-          v < 5 ? batch_options(method, paper_length, paper_steps[v].in_h * h, paper_steps[v].adaptive, 0)
-                : batch_options(method, paper_length, h, false, 0);
-      curves[v].resize(part.size());
+    std::vector<std::vector<Curve>> curves(png1 + 1, std::vector<Curve>(part.size()));
+    for (std::size_t v = 0; v <= png1; ++v) {
+      const Method method = v < png1 ? Method::png1 : Method::straightest;
+      const BatchOptions options = v < png1 ? step_options(steps[v], paper_length, h, 0)
+                                            : batch_options(method, paper_length, h, false, 0);
       run_batch(m, part, options, [&](std::size_t i, GeodesicPath&& p) {
-        if (v < 5) totals.delta_L_normal[v] += std::abs(p.length_mesh - p.length_surface);
+        if (v < png1) totals.delta_L_normal[v] += std::abs(p.length_mesh - p.length_surface);
         curves[v][i] = step_points(p, method);
       });
-      if (v == 5) continue;
+      if (v == png1) continue;
       BatchOptions parametric = options;
       parametric.trace.projection = Projection::parametric;
       run_batch(m, part, parametric, [&](std::size_t, GeodesicPath&& p) {
@@ -441,42 +491,159 @@ Table1Deviations table1_deviations(const Surface& s, const std::vector<BatchJob>
     std::vector<Curve> fine(fine_jobs.size());
     run_batch(m, fine_jobs, batch_options(Method::png1, paper_length, fine_step_in_h * h, false, 0),
               [&](std::size_t i, GeodesicPath&& p) { fine[i] = step_points(p, Method::png1); });
-    std::vector<Table1Deviations> per_job(part.size());
+    std::vector<Table1Deviations> per_job(part.size(), Table1Deviations(png1));
     tbb::parallel_for(std::size_t(0), part.size(), [&](std::size_t i) {
       const Vec3 x0 = m.mesh().position(Vertex{std::uint32_t(part[i].seed)});
       const std::vector<Vec3> ref =
           test::reference_geodesic(s.implicit, x0, part[i].direction, 1.1 * paper_length, reference_step);
-      for (std::size_t v = 0; v < 6; ++v) per_job[i].truth[v] = deviation(ref, reference_step, curves[v][i]);
+      for (std::size_t v = 0; v <= png1; ++v) per_job[i].truth[v] = deviation(ref, reference_step, curves[v][i]);
       if (fine_slot[i] < part.size())
-        for (std::size_t v = 0; v < 5; ++v)
+        for (std::size_t v = 0; v < png1; ++v)
           per_job[i].fine_step[v] = deviation(fine[fine_slot[i]].traced, fine_step_in_h * h, curves[v][i]);
     });
     for (const Table1Deviations& d : per_job) {
-      for (std::size_t v = 0; v < 6; ++v) totals.truth[v].add(d.truth[v]);
-      for (std::size_t v = 0; v < 5; ++v) totals.fine_step[v].add(d.fine_step[v]);
+      for (std::size_t v = 0; v <= png1; ++v) totals.truth[v].add(d.truth[v]);
+      for (std::size_t v = 0; v < png1; ++v) totals.fine_step[v].add(d.fine_step[v]);
     }
   }
   return totals;
 }
 
+// Table 1's row of png1 variant v (timed on one thread; deviations from `d`).
+json png1_row(const Config& cfg, const Model& m, const std::vector<BatchJob>& jobs, const std::vector<StepSpec>& steps,
+              std::size_t v, const Table1Deviations& d, std::size_t deviation_paths) {
+  const StepSpec& step = steps[v];
+  const double h = m.mean_edge_length();
+  std::vector<double> runs;
+  const Totals t = best_timed_batch(m, jobs, step_options(step, paper_length, h, 1), cfg.timing_runs, runs);
+  json row = {{"method", "png1"},
+              {"step", step.name},
+              {"control", step.automatic() ? "automatic" : "fixed"},
+              {"adaptive", step.adaptive},
+              {"steps", t.steps},
+              {"steps_per_path", double(t.steps) / double(t.paths)},
+              {"paths_not_length", t.not_length},
+              {"delta_L", t.delta_L / double(t.paths)},
+              {"time_s", t.seconds},
+              {"time_s_runs", runs},
+              {"us_per_path", t.seconds / double(t.paths) * 1e6},
+              {"steps_per_second", double(t.steps) / t.seconds},
+              {"paths_per_second", double(t.paths) / t.seconds},
+              {"deviation", d.truth[v].mean()},
+              {"deviation_max", d.truth[v].max},
+              {"deviation_end", d.truth[v].end_mean()},
+              {"deviation_flat", d.truth[v].flat_mean()},
+              {"delta_L_deviation_paths", d.delta_L_normal[v] / double(deviation_paths)},
+              {"delta_L_parametric", d.delta_L_parametric[v] / double(deviation_paths)},
+              {"step_error", d.fine_step[v].mean()},
+              {"step_error_paths", d.fine_step[v].paths}};
+  if (step.automatic()) {
+    row["tolerance_in_h"] = step.tolerance_in_h;
+    row["tolerance"] = step.tolerance_in_h * h;
+  } else {
+    row["step_length"] = step.in_h * h;
+  }
+  if (step.adaptive) row["base_step"] = "h/2";
+  std::cout << "table1 " << m.mesh().face_count() << " F " << step.name << ": " << t.seconds << " s, "
+            << row["steps_per_path"].get<double>() << " steps/path, deviation " << d.truth[v].mean() << std::endl;
+  return row;
+}
+
+json straightest_row(const Config& cfg, const Model& m, const std::vector<BatchJob>& jobs, const DeviationSum& d) {
+  std::vector<double> runs;
+  const Totals t = best_timed_batch(m, jobs, batch_options(Method::straightest, paper_length, m.mean_edge_length(), false, 1),
+                                    cfg.timing_runs, runs);
+  std::cout << "table1 " << m.mesh().face_count() << " F straightest: " << t.seconds << " s, deviation " << d.mean()
+            << std::endl;
+  return {{"method", "straightest"},
+          {"step", "none"},
+          {"faces_crossed", t.steps},
+          {"steps_per_path", double(t.steps) / double(t.paths)},
+          {"paths_not_length", t.not_length},
+          {"time_s", t.seconds},
+          {"time_s_runs", runs},
+          {"us_per_path", t.seconds / double(t.paths) * 1e6},
+          {"faces_crossed_per_second", double(t.steps) / t.seconds},
+          {"paths_per_second", double(t.paths) / t.seconds},
+          {"deviation", d.mean()},
+          {"deviation_max", d.max},
+          {"deviation_end", d.end_mean()}};
+}
+
+const json& table1_row(const json& rows, const std::string& surface, const std::string& step) {
+  for (const json& r : rows)
+    if (r["surface"] == surface && r["step"] == step) return r;
+  throw std::runtime_error("table1: no row " + surface + " " + step);
+}
+
+// The sphere at h/16 on one thread before issue 13's changes: 320 us per path (the figure the
+// issue's targets start from, bench_speed on the machine of bench/README.md); the target is 3x.
+constexpr double baseline_h16_sphere_us_per_path = 320.0;
+
+// The ratios the automatic step's targets need, from this run's rows (bench/summarize.py marks
+// them met or not; bench/README.md, "The automatic step", gives the targets and their reasons).
+json automatic_step_targets(const json& rows) {
+  const std::string chosen = automatic_name(default_tolerance.value);
+  json surfaces = json::object();
+  for (const PaperRow& paper : paper_table1) {
+    const json &a = table1_row(rows, paper.surface, chosen), &fine = table1_row(rows, paper.surface, "h/16"),
+               &flat = table1_row(rows, paper.surface, "none");
+    json by_tolerance = json::object();
+    for (const json& r : rows)
+      if (r["surface"] == paper.surface && r.value("control", "") == "automatic")
+        by_tolerance[r["step"].get<std::string>()] = r["deviation"].get<double>() / fine["deviation"].get<double>();
+    surfaces[paper.surface] = {
+        {"deviation", a["deviation"]},
+        {"deviation_h16", fine["deviation"]},
+        {"deviation_over_h16", a["deviation"].get<double>() / fine["deviation"].get<double>()},
+        {"us_per_path", a["us_per_path"]},
+        {"us_per_path_h16", fine["us_per_path"]},
+        {"us_per_path_straightest", flat["us_per_path"]},
+        {"time_over_h16", a["time_s"].get<double>() / fine["time_s"].get<double>()},
+        {"time_over_straightest", a["time_s"].get<double>() / flat["time_s"].get<double>()},
+        {"steps_per_path", a["steps_per_path"]},
+        {"steps_per_path_h16", fine["steps_per_path"]},
+        {"deviation_over_h16_by_tolerance", by_tolerance}};
+  }
+  const json& sphere = surfaces["sphere"];
+  const double h16_us = table1_row(rows, "sphere", "h/16")["us_per_path"].get<double>();
+  const double paper_us = paper_row("sphere").time_s[3] / double(paper_workload_paths) * 1e6;
+  return {{"default_tolerance", chosen},
+          {"surfaces", surfaces},
+          {"sphere_deviation", sphere["deviation"]},
+          {"sphere_deviation_target", 2e-5},
+          {"sphere_time_over_straightest", sphere["time_over_straightest"]},
+          {"sphere_time_over_straightest_target", 10.0},
+          {"torus_deviation_over_h16", surfaces["torus"]["deviation_over_h16"]},
+          {"torus_deviation_over_h16_target", 1.5},
+          {"h16_sphere",
+           {{"us_per_path", h16_us},
+            {"time_s_paper_workload", h16_us * double(paper_workload_paths) * 1e-6},
+            {"paper_us_per_path", paper_us},
+            {"paper_time_s", paper_row("sphere").time_s[3]},
+            {"speed_vs_paper", paper_us / h16_us},
+            {"baseline_us_per_path", baseline_h16_sphere_us_per_path},
+            {"speedup_vs_baseline", baseline_h16_sphere_us_per_path / h16_us},
+            {"speedup_vs_baseline_target", 3.0}}}};
+}
+
 json table1(const Config& cfg) {
   json rows = json::array();
+  const std::vector<StepSpec> steps = table1_steps();
   for (const SurfaceFamily& family : surface_families()) {
     if (family.name == "parabolic_cylinder") continue;
     const Surface s{family.name, exact_model(family.soup(0)), family.implicit};
     const Model& m = s.model;
-    const double h = m.mean_edge_length();
     const PaperRow& paper = paper_row(s.name);
     const std::vector<BatchJob> jobs = make_jobs(m, random_vertices(m, cfg.table1_seeds), cfg.table1_directions);
     const std::vector<BatchJob> deviation_jobs = every_nth_direction(jobs, cfg.deviation_stride);
     const auto t0 = Clock::now();
-    const Table1Deviations deviations = table1_deviations(s, deviation_jobs, cfg.step_error_stride);
-    const std::array<DeviationSum, 6>& dev = deviations.truth;
+    const Table1Deviations deviations = table1_deviations(s, steps, deviation_jobs, cfg.step_error_stride);
     const double deviation_seconds = seconds_since(t0);
     const json common = {{"surface", s.name},
                          {"vertices", m.mesh().vertex_count()},
                          {"faces", m.mesh().face_count()},
-                         {"h", h},
+                         {"h", m.mean_edge_length()},
                          {"length", paper_length},
                          {"paths", jobs.size()},
                          {"deviation_paths", deviation_jobs.size()},
@@ -484,59 +651,19 @@ json table1(const Config& cfg) {
                          {"paper_vertices", paper.vertices},
                          {"paper_faces", paper.faces},
                          {"paper_h", paper.h}};
-    for (std::size_t v = 0; v < paper_steps.size(); ++v) {
-      const StepSpec& step = paper_steps[v];
-      std::vector<double> runs;
-      const Totals t = best_timed_batch(
-          m, jobs, batch_options(Method::png1, paper_length, step.in_h * h, step.adaptive, 1), cfg.timing_runs, runs);
+    for (std::size_t v = 0; v < steps.size(); ++v) {
       json row = common;
-      row.update({{"method", "png1"},
-                  {"step", step.name},
-                  {"step_length", step.in_h * h},
-                  {"adaptive", step.adaptive},
-                  {"steps", t.steps},
-                  {"paths_not_length", t.not_length},
-                  {"delta_L", t.delta_L / double(t.paths)},
-                  {"time_s", t.seconds},
-                  {"time_s_runs", runs},
-                  {"steps_per_second", double(t.steps) / t.seconds},
-                  {"paths_per_second", double(t.paths) / t.seconds},
-                  {"deviation", dev[v].mean()},
-                  {"deviation_max", dev[v].max},
-                  {"deviation_end", dev[v].end_mean()},
-                  {"deviation_flat", dev[v].flat_mean()},
-                  {"delta_L_deviation_paths", deviations.delta_L_normal[v] / double(deviation_jobs.size())},
-                  {"delta_L_parametric", deviations.delta_L_parametric[v] / double(deviation_jobs.size())},
-                  {"step_error", deviations.fine_step[v].mean()},
-                  {"step_error_paths", deviations.fine_step[v].paths},
-                  {"paper_delta_L", paper.delta_L[v]},
-                  {"paper_time_s", paper.time_s[v]}});
-      if (step.adaptive) row["base_step"] = "h/2";
-      std::cout << "table1 " << s.name << " " << step.name << ": delta_L " << row["delta_L"].get<double>() << " (paper "
-                << paper.delta_L[v] << "), " << t.seconds << " s (paper " << paper.time_s[v] << "), deviation "
-                << dev[v].mean() << std::endl;
+      row.update(png1_row(cfg, m, jobs, steps, v, deviations, deviation_jobs.size()));
+      if (v < paper_steps.size()) row.update({{"paper_delta_L", paper.delta_L[v]}, {"paper_time_s", paper.time_s[v]}});
       rows.push_back(row);
     }
-    std::vector<double> runs;
-    const Totals t =
-        best_timed_batch(m, jobs, batch_options(Method::straightest, paper_length, h, false, 1), cfg.timing_runs, runs);
     json row = common;
-    row.update({{"method", "straightest"},
-                {"step", "none"},
-                {"faces_crossed", t.steps},
-                {"paths_not_length", t.not_length},
-                {"time_s", t.seconds},
-                {"time_s_runs", runs},
-                {"faces_crossed_per_second", double(t.steps) / t.seconds},
-                {"paths_per_second", double(t.paths) / t.seconds},
-                {"deviation", dev[5].mean()},
-                {"deviation_max", dev[5].max},
-                {"deviation_end", dev[5].end_mean()},
-                {"deviation_pass_seconds", deviation_seconds}});
-    std::cout << "table1 " << s.name << " straightest: " << t.seconds << " s, deviation " << dev[5].mean() << std::endl;
+    row.update(straightest_row(cfg, m, jobs, deviations.truth.back()));
+    row["deviation_pass_seconds"] = deviation_seconds;
     rows.push_back(row);
   }
-  return {{"benchmark", "seed paper Table 1: fixed and adaptive steps on four surfaces with exact normals"},
+  return {{"benchmark", "seed paper Table 1: fixed and adaptive steps on four surfaces with exact normals, and the "
+                        "automatic step at tolerances 1e-4 h .. 1e-9 h"},
           {"workload",
            {{"seeds", cfg.table1_seeds},
             {"directions", cfg.table1_directions},
@@ -548,7 +675,8 @@ json table1(const Config& cfg) {
             {"timing_runs", cfg.timing_runs},
             {"quick", cfg.quick}}},
           {"machine", machine_json()},
-          {"rows", rows}};
+          {"rows", rows},
+          {"automatic_step", automatic_step_targets(rows)}};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -875,7 +1003,7 @@ json throughput(const Config& cfg, const json& table1_json) {
   json sphere;
   double table1_steps = 0.0, table1_seconds = 0.0;
   for (const json& row : table1_json["rows"]) {
-    if (row["method"] != "png1") continue;
+    if (row["method"] != "png1" || row["control"] != "fixed") continue;
     table1_steps += row["steps"].get<double>();
     table1_seconds += row["time_s"].get<double>();
     if (row["surface"] == "sphere" && row["step"] == "h/16") sphere = row;
@@ -903,8 +1031,7 @@ json throughput(const Config& cfg, const json& table1_json) {
                         {"paper_time_s", paper_s},
                         {"paper_steps_per_second", double(two.steps) * per_paper_workload / paper_s},
                         {"speed_vs_paper_per_core", paper_s / (one_s * per_paper_workload)},
-                        {"target_speed_vs_paper_per_core", 10.0},
-                        {"evaluation", evaluation_costs(m, cfg.quick ? 1 << 12 : 1 << 20)}};
+                        {"target_speed_vs_paper_per_core", 10.0}};
   std::cout << "throughput: " << double(two.steps) / one_s / 1e6 << " M steps/s per core, "
             << double(two.paths) / two.seconds << " paths/s on 2 threads" << std::endl;
   json rows = json::array();
@@ -927,6 +1054,80 @@ json throughput(const Config& cfg, const json& table1_json) {
           {"quick", cfg.quick},
           {"tracing", tracing},
           {"preprocessing", {{"rows", rows}, {"growth", growth}, {"target_s_per_million_faces", 1.0}}}};
+}
+
+// ---------------------------------------------------------------------------------------------
+// What each part of tracing costs, on the sphere of Table 1 with its 6000 paths on one thread:
+// the patch evaluations in isolation, the per-path set-up (a path of length 1e-9: the set-up, one
+// tiny step and the path's output), and per step or face crossed the rest of a whole path's time
+// (the Table 1 row's time per path less the set-up, over its steps). The normal projection's cost
+// is the difference from the same paths with the parametric one (the flat point at the same face
+// coordinates, which costs next to nothing).
+
+constexpr double setup_length = 1e-9;
+
+// Time per path of `jobs` with `options` at length `length`, one thread, best of `runs`.
+double us_per_path(const Model& m, const std::vector<BatchJob>& jobs, BatchOptions options, double length, int runs) {
+  options.threads = 1;
+  options.trace.length = length;
+  std::vector<double> times;
+  const Totals t = best_timed_batch(m, jobs, options, runs, times);
+  return t.seconds / double(t.paths) * 1e6;
+}
+
+json part_costs(const Config& cfg, const json& table1_json) {
+  const Model m = exact_model(make_icosphere(3));
+  const double h = m.mean_edge_length();
+  const std::vector<BatchJob> jobs = make_jobs(m, random_vertices(m, cfg.table1_seeds), cfg.table1_directions);
+  const json& rows = table1_json["rows"];
+  const StepSpec automatic{automatic_name(default_tolerance.value), 0.0, false, default_tolerance.value};
+  const json &h2 = table1_row(rows, "sphere", "h/2"), &h16 = table1_row(rows, "sphere", "h/16"),
+             &chosen = table1_row(rows, "sphere", automatic.name), &flat = table1_row(rows, "sphere", "none");
+  const int cheap_runs = cfg.quick ? 1 : 5;  // the set-up runs take 0.03 s each: more of them, less noise
+  const BatchOptions fixed16 = step_options(paper_steps[3], paper_length, h, 1);
+  const double setup_png1 = us_per_path(m, jobs, fixed16, setup_length, cheap_runs);
+  const double setup_automatic =
+      us_per_path(m, jobs, step_options(automatic, paper_length, h, 1), setup_length, cheap_runs);
+  const double setup_straightest = us_per_path(m, jobs, batch_options(Method::straightest, paper_length, h, false, 1),
+                                               setup_length, cheap_runs);
+  BatchOptions parametric = fixed16;
+  parametric.trace.projection = Projection::parametric;
+  const double h16_parametric = us_per_path(m, jobs, parametric, paper_length, cfg.timing_runs);
+  auto per_step_ns = [](const json& row, double setup_us) {
+    return (row["us_per_path"].get<double>() - setup_us) / row["steps_per_path"].get<double>() * 1e3;
+  };
+  const json patch = evaluation_costs(m, cfg.quick ? 1 << 12 : 1 << 20);
+  auto part = [](const std::string& name, double ns, const std::string& per, const std::string& how) {
+    return json{{"part", name}, {"ns", ns}, {"per", per}, {"how", how}};
+  };
+  const json parts = json::array({
+      part("patch position", patch["position_ns"], "call", "Png1Surface::position at random points"),
+      part("patch eval (position, tangent plane)", patch["eval_ns"], "call", "Png1Surface::eval at random points"),
+      part("patch shape (with the shape operator)", patch["shape_ns"], "call", "Png1Surface::shape at random points"),
+      part("png1 path set-up", setup_png1 * 1e3, "path", "a path of length 1e-9 at step h/16"),
+      part("png1 path set-up, automatic step", setup_automatic * 1e3, "path", "a path of length 1e-9, --step auto"),
+      part("straightest path set-up", setup_straightest * 1e3, "path", "a path of length 1e-9"),
+      part("png1 step at h/2", per_step_ns(h2, setup_png1), "step", "(Table 1 time per path - set-up) / steps"),
+      part("png1 step at h/16", per_step_ns(h16, setup_png1), "step", "(Table 1 time per path - set-up) / steps"),
+      part("png1 automatic step (" + automatic.name + ")", per_step_ns(chosen, setup_automatic), "step",
+           "(Table 1 time per path - set-up) / steps"),
+      part("normal projection at h/16", (h16["us_per_path"].get<double>() - h16_parametric) /
+                                            h16["steps_per_path"].get<double>() * 1e3,
+           "step", "h/16 time per path less the same with the parametric projection, / steps"),
+      part("straightest face crossed", per_step_ns(flat, setup_straightest), "face",
+           "(Table 1 time per path - set-up) / faces crossed"),
+  });
+  std::cout << "costs: png1 set-up " << setup_png1 << " us/path, step at h/16 " << parts[7]["ns"].get<double>()
+            << " ns" << std::endl;
+  return {{"benchmark", "what each part of tracing costs (ns), one thread"},
+          {"mesh", "sphere 642 V (exact normals), Table 1's jobs"},
+          {"paths", jobs.size()},
+          {"machine", machine_json()},
+          {"quick", cfg.quick},
+          {"patch", patch},
+          {"setup_length", setup_length},
+          {"us_per_path_h16_parametric", h16_parametric},
+          {"parts", parts}};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -981,6 +1182,7 @@ int main(int argc, char** argv) {
     write_json(cfg.out + "/fig13.json", fig13(cfg));
     write_json(cfg.out + "/fig16.json", fig16(cfg));
     write_json(cfg.out + "/throughput.json", throughput(cfg, t1));
+    write_json(cfg.out + "/costs.json", part_costs(cfg, t1));
     std::cout << "bench_paper: " << seconds_since(t0) << " s" << std::endl;
   } catch (const std::exception& e) {
     std::cerr << "bench_paper: error: " << e.what() << "\n";

@@ -65,3 +65,27 @@ do for [g=0:fig16_geodesics-1] {
        f index (fig16_curves - 1) using 1:2 lw 2 lc rgb '#de2d26' title columnheader(1)
 }
 unset multiplot
+
+# The Pareto front: mean deviation from the true geodesic against one-thread time per path on the
+# four Table 1 surfaces, one panel each. Blocks per surface (pareto.dat): fixed steps h/2 .. h/16,
+# the automatic step at tolerances 1e-4h .. 1e-9h, adaptive, straightest; points labelled.
+set terminal pngcairo size 1200,900 enhanced font 'DejaVu Sans,11'
+set output outdir.'/pareto.png'
+set logscale xy
+set style data linespoints
+set key top right box opaque
+set xlabel 'time per path, one thread (us)'
+set ylabel 'mean deviation from the true geodesic'
+set format y '10^{%L}'
+set multiplot layout 2, 2 title 'Deviation against time per path (the Pareto front), exact normals, length 3^{1/2}'
+do for [s=0:pareto_surfaces-1] {
+  b = s * pareto_families
+  set title pareto_titles[s + 1]
+  plot datadir.'/pareto.dat' index b using 1:2 lw 2 lt 1 title columnheader(1), \
+       '' index b using 1:2:3 with labels offset char 0,0.9 font ',9' notitle, \
+       '' index b + 1 using 1:2 lw 2 lt 2 title columnheader(1), \
+       '' index b + 1 using 1:2:3 with labels offset char 0,-0.9 font ',9' notitle, \
+       '' index b + 2 using 1:2 with points lt 3 ps 1.8 title columnheader(1), \
+       '' index b + 3 using 1:2 with points lt 4 ps 1.8 title columnheader(1)
+}
+unset multiplot

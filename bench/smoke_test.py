@@ -44,20 +44,47 @@ def read(folder, name):
         return json.load(f)
 
 
+SURFACES = ("sphere", "ellipsoid", "hyperboloid", "torus")
+PAPER_STEPS = ("h/2", "h/4", "h/8", "h/16", "adaptive")
+AUTO_STEPS = ("auto 1e-4h", "auto 1e-5h", "auto 1e-6h", "auto 1e-7h", "auto 1e-8h", "auto 1e-9h")
+
+
 def check_table1(t1):
     rows = t1.get("rows", [])
     cells = []
     for row in rows:
         method = row.get("method")
         check(method in ("png1", "straightest"), "table1.json: method %r" % method)
-        numbers(row, ["vertices", "faces", "h", "time_s", "deviation", "deviation_max"], "table1.json")
+        numbers(row, ["vertices", "faces", "h", "time_s", "us_per_path", "steps_per_path", "deviation", "deviation_max"],
+                "table1.json")
         if method == "png1":
-            numbers(row, ["delta_L", "steps_per_second", "paper_delta_L", "paper_time_s", "deviation_flat"], "table1.json")
+            numbers(row, ["delta_L", "steps_per_second", "deviation_flat", "step_error"], "table1.json")
+            if row["step"] in PAPER_STEPS:
+                numbers(row, ["paper_delta_L", "paper_time_s"], "table1.json")
+            if row.get("control") == "automatic":
+                numbers(row, ["tolerance_in_h", "tolerance"], "table1.json")
             cells.append(row["surface"] + " " + row["step"])
-    for surface in ("sphere", "ellipsoid", "hyperboloid", "torus"):
-        for step in ("h/2", "h/4", "h/8", "h/16", "adaptive"):
+    for surface in SURFACES:
+        for step in PAPER_STEPS + AUTO_STEPS:
             check(cells.count(surface + " " + step) == 1, "table1.json: png1 %s %s not exactly once" % (surface, step))
-    check(len(rows) == 24, "table1.json: %d rows, not 4 surfaces x (5 steps + straightest)" % len(rows))
+    expected = len(SURFACES) * (len(PAPER_STEPS) + len(AUTO_STEPS) + 1)
+    check(len(rows) == expected, "table1.json: %d rows, not 4 surfaces x (5 paper steps + 6 tolerances + straightest)"
+          % len(rows))
+    auto = t1.get("automatic_step", {})
+    numbers(auto, ["sphere_deviation", "sphere_time_over_straightest", "torus_deviation_over_h16"],
+            "table1.json automatic_step")
+    numbers(auto.get("h16_sphere", {}), ["us_per_path", "paper_us_per_path", "speedup_vs_baseline"],
+            "table1.json automatic_step h16_sphere")
+    for surface in SURFACES:
+        numbers(auto.get("surfaces", {}).get(surface, {}), ["deviation_over_h16", "time_over_straightest"],
+                "table1.json automatic_step " + surface)
+
+
+def check_costs(costs):
+    parts = costs.get("parts", [])
+    check(len(parts) > 0, "costs.json: no parts")
+    for p in parts:
+        numbers(p, ["ns"], "costs.json")
 
 
 def check_figures(f8, f13, f16):
@@ -96,7 +123,8 @@ def check_summary(folder):
         md = f.read()
     check("## Table 1" in md, "summary.md has no Table 1")
     check("**Accuracy**" in md, "summary.md has no accuracy target")
-    for name in ("fig8.dat", "fig13.dat", "fig16_0.dat", "counts.gp"):
+    check("**Automatic step**" in md, "summary.md has no automatic step target")
+    for name in ("fig8.dat", "fig13.dat", "fig16_0.dat", "pareto.dat", "counts.gp"):
         check(os.path.exists(os.path.join(folder, "plot", name)), "summarize.py wrote no plot/" + name)
 
 
@@ -113,6 +141,7 @@ def main():
         check_table1(read(folder, "table1.json"))
         check_figures(read(folder, "fig8.json"), read(folder, "fig13.json"), read(folder, "fig16.json"))
         check_throughput(read(folder, "throughput.json"))
+        check_costs(read(folder, "costs.json"))
         check_summary(folder)
         bad = subprocess.run([bench_paper, "--no-such-option"], capture_output=True)
         check(bad.returncode == 2, "bench_paper --no-such-option exited %d, not 2" % bad.returncode)

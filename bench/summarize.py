@@ -3,8 +3,8 @@
 
     bench/summarize.py [--plot-data DIR] RESULTS
 
-reads RESULTS/table1.json, fig8.json, fig13.json, fig16.json and throughput.json (bench_paper's
-measurements; batch.json and surface.json too when present) and writes RESULTS/summary.md. With
+reads RESULTS/table1.json, fig8.json, fig13.json, fig16.json, throughput.json and costs.json
+(bench_paper's measurements; batch.json and surface.json too when present) and writes RESULTS/summary.md. With
 --plot-data it also writes the tables bench/plots.gp draws into DIR: blocks separated by two blank
 lines, each opening with a header line whose first column is the block's title, and counts.gp
 saying how many. The C++ benchmarks only measure; everything written for people is made here.
@@ -104,7 +104,86 @@ def accuracy(t1, f13):
               "error keeps falling.\n\n" % js(t1["workload"]["step_error_directions_per_seed"]))
 
 
-def speed(tp):
+def met(ok):
+    return "met" if ok else "**not met**"
+
+
+def family(r):
+    """The Pareto plot's series of a Table 1 row: fixed steps, the automatic step, adaptive, straightest."""
+    if r["method"] == "straightest":
+        return "straightest"
+    if r.get("control") == "automatic":
+        return "auto"
+    return "adaptive" if r["adaptive"] else "fixed"
+
+
+def automatic_step(t1):
+    a = t1["automatic_step"]
+    chosen = a["default_tolerance"]
+    h16 = a["h16_sphere"]
+    dev_ok = float(a["sphere_deviation"]) <= float(a["sphere_deviation_target"])
+    time_ok = float(a["sphere_time_over_straightest"]) <= float(a["sphere_time_over_straightest_target"])
+    torus_ok = float(a["torus_deviation_over_h16"]) <= float(a["torus_deviation_over_h16_target"])
+    speedup_ok = float(h16["speedup_vs_baseline"]) >= float(h16["speedup_vs_baseline_target"])
+    bound = float(a["torus_deviation_over_h16_target"])
+    matches = sum(float(v["deviation_over_h16"]) <= bound for v in a["surfaces"].values())
+    s = ("**Automatic step** (`%s`, the default tolerance; one thread, this run): on the sphere, mean deviation %s "
+         "(at most %s: %s) at %s times straightest's time per path (at most %s: %s); on the 600-face torus, %s times "
+         "the deviation at h/16 (at most %s: %s). Its deviation is within %s times h/16's on %d of 4 surfaces "
+         "(whether `auto` can be the default `--step`).\n\n"
+         % (chosen, num(a["sphere_deviation"]), plain(a["sphere_deviation_target"]), met(dev_ok),
+            num(a["sphere_time_over_straightest"]), plain(a["sphere_time_over_straightest_target"]), met(time_ok),
+            num(a["torus_deviation_over_h16"]), plain(bound), met(torus_ok), plain(bound), matches))
+    s += ("| surface | auto deviation | h/16 deviation | ratio | auto us/path | h/16 us/path | straightest us/path | "
+          "auto / straightest time | auto steps/path | h/16 steps/path | ratio to h/16 by tolerance |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|\n")
+    for surface in TABLE1_SURFACES:
+        v = a["surfaces"][surface]
+        by_tol = ", ".join("%s: %s" % (k.replace("auto ", ""), num(x, 2))
+                           for k, x in v["deviation_over_h16_by_tolerance"].items())
+        s += "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n" % (
+            surface, num(v["deviation"]), num(v["deviation_h16"]), num(v["deviation_over_h16"], 3),
+            num(v["us_per_path"]), num(v["us_per_path_h16"]), num(v["us_per_path_straightest"], 2),
+            num(v["time_over_straightest"], 3), num(v["steps_per_path"]), num(v["steps_per_path_h16"]), by_tol)
+    s += ("\n**The paper's workload at h/16** (the sphere, %s paths on one thread): %s us per path, %s s for the "
+          "paper's 6000 paths against its %s s (x%s); at least %s times faster than before issue 13 (%s us per "
+          "path): x%s, %s.\n\n"
+          % (js(find_row(t1["rows"], "sphere", "png1", "h/16")["paths"]), num(h16["us_per_path"]),
+             fixed(h16["time_s_paper_workload"], 3), plain(h16["paper_time_s"]), num(h16["speed_vs_paper"], 3),
+             plain(h16["speedup_vs_baseline_target"]), plain(h16["baseline_us_per_path"]),
+             num(h16["speedup_vs_baseline"], 3), met(speedup_ok)))
+    return s
+
+
+def pareto(t1):
+    s = ("## Deviation against time per path (the Pareto front)\n\n"
+         "Every png1 variant and straightest on Table 1's paths (one thread, the faster of %s runs); deviation from the "
+         "true geodesic as in Table 1. Fixed steps h/2 .. h/16, the automatic step at tolerances 1e-4 h .. 1e-9 h, the "
+         "paper's adaptive rule and straightest.\n\n"
+         "| surface | variant | us/path | steps/path | deviation | deviation max | step error |\n"
+         "|---|---|---|---|---|---|---|\n" % js(t1["workload"]["timing_runs"]))
+    for surface in TABLE1_SURFACES:
+        for r in t1["rows"]:
+            if r["surface"] != surface:
+                continue
+            s += "| %s | %s | %s | %s | %s | %s | %s |\n" % (
+                surface, r["step"] if r["method"] == "png1" else "straightest", num(r["us_per_path"]),
+                num(r["steps_per_path"]), num(r["deviation"]), num(r["deviation_max"]),
+                num(r["step_error"]) if "step_error" in r else "-")
+    return s + "\n![Pareto front](pareto.png)\n\n"
+
+
+def costs_table(costs):
+    s = ("## What each part costs (ns, one thread)\n\n%s, %s paths; set-up: a path of length %s. The per-step "
+         "figures are whole paths' time less the set-up, over their steps.\n\n"
+         "| part | ns | per | measured as |\n|---|---|---|---|\n"
+         % (costs["mesh"], js(costs["paths"]), plain(costs["setup_length"])))
+    for p in costs["parts"]:
+        s += "| %s | %s | %s | %s |\n" % (p["part"], fixed(p["ns"], 0), p["per"], p["how"])
+    return s + "\n"
+
+
+def speed(tp, costs):
     tr = tp["tracing"]
     x = float(tr["speed_vs_paper_per_core"])
     paper = float(tr["paper_steps_per_second"])
@@ -114,15 +193,14 @@ def speed(tp):
          % ("met" if x >= 10 else "**not met**", js(tr["paths"]), fixed(tr["time_s_1_thread"], 2),
             plain(tr["paper_time_s"]), num(x, 2), num(float(tr["steps_per_second_per_core"]) / 1e6), num(paper / 1e6),
             num(10 * paper / 1e6), fixed(tr["time_s_2_threads"], 2), num(tr["speedup_2_threads"], 3)))
-    if "evaluation" in tr:
-        ev = tr["evaluation"]
+    if costs is not None:
+        ev = costs["patch"]
         bound = float(ev["steps_per_second_bound"])
         s += (" One patch evaluation costs %s ns (position), %s ns (with its tangent plane), %s ns (with the shape "
               "operator). An RK4 step needs the shape operator at two new points (its half step and its end), so no RK4 "
               "step at delta = h/16 can be cheaper than %s ns here: at most %s M steps/s per core, x%s the paper's, "
               "before any Newton iteration, projection or output. The 10x target needs %s ns per step: unreachable for "
-              "this method on these patches (it would need fewer, larger steps: an error-controlled integrator, see "
-              "README)."
+              "fixed steps on these patches: it needs fewer, longer steps (the automatic step above)."
               % (fixed(ev["position_ns"], 0), fixed(ev["eval_ns"], 0), fixed(ev["shape_ns"], 0),
                  fixed(2 * float(ev["shape_ns"]), 0), num(bound / 1e6), num(bound / paper, 2),
                  fixed(1e9 / (10 * paper), 0)))
@@ -142,13 +220,14 @@ def delta_l(t1):
     for surface in TABLE1_SURFACES:
         coarse = find_row(rows, surface, "png1", "h/2")
         fine = find_row(rows, surface, "png1", "h/16")
-        surface_larger = sum(float(r["delta_L"]) > float(r["paper_delta_L"])
-                             for r in rows if r["surface"] == surface and r["method"] == "png1")
+        paper_rows = [r for r in rows if r["surface"] == surface and "paper_delta_L" in r]
+        surface_larger = sum(float(r["delta_L"]) > float(r["paper_delta_L"]) for r in paper_rows)
         larger += surface_larger
-        cells += 5
-        table += "| %s | %s | %s | %s / %s | %s | %s | %d of 5 |\n" % (
+        cells += len(paper_rows)
+        table += "| %s | %s | %s | %s / %s | %s | %s | %d of %d |\n" % (
             surface, num(coarse["delta_L"]), num(fine["delta_L"]), num(fine["delta_L_deviation_paths"]),
-            num(fine["delta_L_parametric"]), num(coarse["paper_delta_L"]), num(fine["paper_delta_L"]), surface_larger)
+            num(fine["delta_L_parametric"]), num(coarse["paper_delta_L"]), num(fine["paper_delta_L"]), surface_larger,
+            len(paper_rows))
     sphere = find_row(rows, "sphere", "png1", "h/16")
     return ("**delta_L beside the paper's**: ours is larger in %d of %d cells.\n\n" % (larger, cells)
             + "| surface | ours h/2 | ours h/16 | ours h/16, normal / parametric projection (deviation paths) | "
@@ -177,6 +256,8 @@ def table1(t1):
          "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
     for r in t1["rows"]:
         png1 = r["method"] == "png1"
+        if png1 and "paper_time_s" not in r:
+            continue  # the automatic step: in the Pareto table
         s += "| %s | %s / %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n" % (
             r["surface"], js(r["vertices"]), js(r["faces"]), fixed(r["h"], 6), r["step"] if png1 else "straightest",
             num(r["delta_L"]) if png1 else "-", num(r["paper_delta_L"]) if png1 else "-", fixed(r["time_s"], 3),
@@ -280,18 +361,39 @@ def other_benchmarks(results):
 
 
 def summary(results):
-    t1, f8, f13, f16, tp = (read(results, n + ".json") for n in ("table1", "fig8", "fig13", "fig16", "throughput"))
-    return (header(t1, tp) + "## Targets\n\n" + accuracy(t1, f13) + speed(tp) + delta_l(t1) + table1(t1) + fig8(f8)
-            + fig13(f13) + fig16(f16) + throughput(tp) + other_benchmarks(results))
+    t1, f8, f13, f16, tp, costs = (read(results, n + ".json")
+                                   for n in ("table1", "fig8", "fig13", "fig16", "throughput", "costs"))
+    return (header(t1, tp) + "## Targets\n\n" + accuracy(t1, f13) + automatic_step(t1) + speed(tp, costs)
+            + delta_l(t1) + table1(t1) + pareto(t1) + costs_table(costs) + fig8(f8) + fig13(f13) + fig16(f16)
+            + throughput(tp) + other_benchmarks(results))
 
 
 def blocks(parts):
     return "\n\n".join(parts)
 
 
+PARETO_FAMILIES = ["fixed", "auto", "adaptive", "straightest"]
+
+
+def pareto_blocks(t1):
+    """Per surface, one block per family (PARETO_FAMILIES order): us/path, deviation, the variant's name."""
+    out = []
+    for surface in TABLE1_SURFACES:
+        for fam in PARETO_FAMILIES:
+            title = {"fixed": "fixed h/2 .. h/16", "auto": "auto 1e-4h .. 1e-9h"}.get(fam, fam)
+            block = '"%s" deviation name\n' % title
+            for r in t1["rows"]:
+                if r["surface"] == surface and family(r) == fam:
+                    name = r["step"].replace("auto ", "") if fam in ("fixed", "auto") else ""
+                    block += '%s %s "%s"\n' % (plain(r["us_per_path"]), plain(r["deviation"]), name)
+            out.append(block)
+    return out
+
+
 def plot_data(results, data_dir):
     os.makedirs(data_dir, exist_ok=True)
-    f8, f13, f16 = (read(results, n + ".json") for n in ("fig8", "fig13", "fig16"))
+    f8, f13, f16, t1 = (read(results, n + ".json") for n in ("fig8", "fig13", "fig16", "table1"))
+    write(data_dir, "pareto.dat", blocks(pareto_blocks(t1)))
     fig8_blocks, mesh = [], None
     for r in f8["rows"]:
         if r["mesh"] != mesh:
@@ -316,9 +418,13 @@ def plot_data(results, data_dir):
             curves.append('"%s" gap\n' % title + "".join("%s %s\n" % (plain(p[0]), plain(p[1])) for p in c["profile"]))
         write(data_dir, "fig16_%d.dat" % g, blocks(curves))
     titles = ", ".join('"from vertex %s at %s degrees"' % (js(g["vertex"]), plain(g["angle_degrees"])) for g in geodesics)
+    pareto_titles = ", ".join('"%s (%s F, h %s)"' % (s, js(find_row(t1["rows"], s, "png1", "h/16")["faces"]),
+                                                     num(find_row(t1["rows"], s, "png1", "h/16")["h"], 4))
+                              for s in TABLE1_SURFACES)
     write(data_dir, "counts.gp", "fig8_blocks = %d\nfig13_blocks = %d\nfig16_geodesics = %d\nfig16_curves = %d\n"
-          "array fig16_titles[%d] = [%s]\n" % (len(fig8_blocks), len(f13["orders"]), len(geodesics),
-                                              len(geodesics[0]["curves"]), len(geodesics), titles))
+          "array fig16_titles[%d] = [%s]\npareto_surfaces = %d\npareto_families = %d\narray pareto_titles[%d] = [%s]\n"
+          % (len(fig8_blocks), len(f13["orders"]), len(geodesics), len(geodesics[0]["curves"]), len(geodesics), titles,
+             len(TABLE1_SURFACES), len(PARETO_FAMILIES), len(TABLE1_SURFACES), pareto_titles))
 
 
 def write(folder, name, text):
