@@ -1060,73 +1060,87 @@ json throughput(const Config& cfg, const json& table1_json) {
 // What each part of tracing costs, on the sphere of Table 1 with its 6000 paths on one thread:
 // the patch evaluations in isolation, the per-path set-up (a path of length 1e-9: the set-up, one
 // tiny step and the path's output), and per step or face crossed the rest of a whole path's time
-// (the Table 1 row's time per path less the set-up, over its steps). The normal projection's cost
-// is the difference from the same paths with the parametric one (the flat point at the same face
-// coordinates, which costs next to nothing).
+// (time per path less the set-up, over its steps). The normal projection's cost is the
+// difference from the same paths with the parametric one (the flat point at the same face
+// coordinates, which costs next to nothing). Differences of times need the times taken together:
+// every workload here is timed in each of the rounds in turn, and each keeps its fastest round.
 
 constexpr double setup_length = 1e-9;
 
-// Time per path of `jobs` with `options` at length `length`, one thread, best of `runs`.
-double us_per_path(const Model& m, const std::vector<BatchJob>& jobs, BatchOptions options, double length, int runs) {
-  options.threads = 1;
-  options.trace.length = length;
-  std::vector<double> times;
-  const Totals t = best_timed_batch(m, jobs, options, runs, times);
-  return t.seconds / double(t.paths) * 1e6;
+struct CostRun {
+  BatchOptions options;
+  double length;
+  double us_per_path = 1e300, steps_per_path = 0.0;  // the fastest round's
+};
+
+void time_rounds(const Model& m, const std::vector<BatchJob>& jobs, std::vector<CostRun>& runs, int rounds) {
+  for (int r = 0; r < rounds; ++r)
+    for (CostRun& run : runs) {
+      BatchOptions o = run.options;
+      o.threads = 1;
+      o.trace.length = run.length;
+      const Totals t = timed_batch(m, jobs, o);
+      if (t.seconds / double(t.paths) * 1e6 >= run.us_per_path) continue;
+      run.us_per_path = t.seconds / double(t.paths) * 1e6;
+      run.steps_per_path = double(t.steps) / double(t.paths);
+    }
 }
 
-json part_costs(const Config& cfg, const json& table1_json) {
+json part_costs(const Config& cfg) {
   const Model m = exact_model(make_icosphere(3));
   const double h = m.mean_edge_length();
   const std::vector<BatchJob> jobs = make_jobs(m, random_vertices(m, cfg.table1_seeds), cfg.table1_directions);
-  const json& rows = table1_json["rows"];
   const StepSpec automatic{automatic_name(default_tolerance.value), 0.0, false, default_tolerance.value};
-  const json &h2 = table1_row(rows, "sphere", "h/2"), &h16 = table1_row(rows, "sphere", "h/16"),
-             &chosen = table1_row(rows, "sphere", automatic.name), &flat = table1_row(rows, "sphere", "none");
-  const int cheap_runs = cfg.quick ? 1 : 5;  // the set-up runs take 0.03 s each: more of them, less noise
-  const BatchOptions fixed16 = step_options(paper_steps[3], paper_length, h, 1);
-  const double setup_png1 = us_per_path(m, jobs, fixed16, setup_length, cheap_runs);
-  const double setup_automatic =
-      us_per_path(m, jobs, step_options(automatic, paper_length, h, 1), setup_length, cheap_runs);
-  const double setup_straightest = us_per_path(m, jobs, batch_options(Method::straightest, paper_length, h, false, 1),
-                                               setup_length, cheap_runs);
-  BatchOptions parametric = fixed16;
+  const BatchOptions h2 = step_options(paper_steps[0], paper_length, h, 1), h16 = step_options(paper_steps[3], paper_length, h, 1),
+                     chosen = step_options(automatic, paper_length, h, 1),
+                     flat = batch_options(Method::straightest, paper_length, h, false, 1);
+  BatchOptions parametric = h16;
   parametric.trace.projection = Projection::parametric;
-  const double h16_parametric = us_per_path(m, jobs, parametric, paper_length, cfg.timing_runs);
-  auto per_step_ns = [](const json& row, double setup_us) {
-    return (row["us_per_path"].get<double>() - setup_us) / row["steps_per_path"].get<double>() * 1e3;
+  enum { setup_png1, setup_automatic, setup_straightest, path_h2, path_h16, path_parametric, path_automatic, path_flat };
+  std::vector<CostRun> runs = {{h16, setup_length}, {chosen, setup_length}, {flat, setup_length},
+                               {h2, paper_length},  {h16, paper_length},    {parametric, paper_length},
+                               {chosen, paper_length}, {flat, paper_length}};
+  time_rounds(m, jobs, runs, cfg.quick ? 1 : 3);
+  auto per_step_ns = [&](int path, int setup) {
+    return (runs[path].us_per_path - runs[setup].us_per_path) / runs[path].steps_per_path * 1e3;
   };
   const json patch = evaluation_costs(m, cfg.quick ? 1 << 12 : 1 << 20);
   auto part = [](const std::string& name, double ns, const std::string& per, const std::string& how) {
     return json{{"part", name}, {"ns", ns}, {"per", per}, {"how", how}};
   };
+  const std::string less_setup = "(time per path - set-up) / steps per path";
   const json parts = json::array({
       part("patch position", patch["position_ns"], "call", "Png1Surface::position at random points"),
       part("patch eval (position, tangent plane)", patch["eval_ns"], "call", "Png1Surface::eval at random points"),
       part("patch shape (with the shape operator)", patch["shape_ns"], "call", "Png1Surface::shape at random points"),
-      part("png1 path set-up", setup_png1 * 1e3, "path", "a path of length 1e-9 at step h/16"),
-      part("png1 path set-up, automatic step", setup_automatic * 1e3, "path", "a path of length 1e-9, --step auto"),
-      part("straightest path set-up", setup_straightest * 1e3, "path", "a path of length 1e-9"),
-      part("png1 step at h/2", per_step_ns(h2, setup_png1), "step", "(Table 1 time per path - set-up) / steps"),
-      part("png1 step at h/16", per_step_ns(h16, setup_png1), "step", "(Table 1 time per path - set-up) / steps"),
-      part("png1 automatic step (" + automatic.name + ")", per_step_ns(chosen, setup_automatic), "step",
-           "(Table 1 time per path - set-up) / steps"),
-      part("normal projection at h/16", (h16["us_per_path"].get<double>() - h16_parametric) /
-                                            h16["steps_per_path"].get<double>() * 1e3,
-           "step", "h/16 time per path less the same with the parametric projection, / steps"),
-      part("straightest face crossed", per_step_ns(flat, setup_straightest), "face",
-           "(Table 1 time per path - set-up) / faces crossed"),
+      part("png1 path set-up", runs[setup_png1].us_per_path * 1e3, "path", "a path of length 1e-9 at step h/16"),
+      part("png1 path set-up, automatic step", runs[setup_automatic].us_per_path * 1e3, "path",
+           "a path of length 1e-9, --step auto"),
+      part("straightest path set-up", runs[setup_straightest].us_per_path * 1e3, "path", "a path of length 1e-9"),
+      part("png1 step at h/2", per_step_ns(path_h2, setup_png1), "step", less_setup),
+      part("png1 step at h/16", per_step_ns(path_h16, setup_png1), "step", less_setup),
+      part("png1 automatic step (" + automatic.name + ")", per_step_ns(path_automatic, setup_automatic), "step", less_setup),
+      part("normal projection at h/16",
+           (runs[path_h16].us_per_path - runs[path_parametric].us_per_path) / runs[path_h16].steps_per_path * 1e3, "step",
+           "h/16 time per path less the same with the parametric projection, / steps per path"),
+      part("straightest face crossed", per_step_ns(path_flat, setup_straightest), "face", less_setup),
   });
-  std::cout << "costs: png1 set-up " << setup_png1 << " us/path, step at h/16 " << parts[7]["ns"].get<double>()
-            << " ns" << std::endl;
+  std::cout << "costs: png1 set-up " << runs[setup_png1].us_per_path << " us/path, step at h/16 "
+            << per_step_ns(path_h16, setup_png1) << " ns" << std::endl;
   return {{"benchmark", "what each part of tracing costs (ns), one thread"},
           {"mesh", "sphere 642 V (exact normals), Table 1's jobs"},
           {"paths", jobs.size()},
+          {"rounds", cfg.quick ? 1 : 3},
           {"machine", machine_json()},
           {"quick", cfg.quick},
           {"patch", patch},
           {"setup_length", setup_length},
-          {"us_per_path_h16_parametric", h16_parametric},
+          {"us_per_path",
+           {{"h/2", runs[path_h2].us_per_path},
+            {"h/16", runs[path_h16].us_per_path},
+            {"h/16 parametric", runs[path_parametric].us_per_path},
+            {automatic.name, runs[path_automatic].us_per_path},
+            {"straightest", runs[path_flat].us_per_path}}},
           {"parts", parts}};
 }
 
@@ -1182,7 +1196,7 @@ int main(int argc, char** argv) {
     write_json(cfg.out + "/fig13.json", fig13(cfg));
     write_json(cfg.out + "/fig16.json", fig16(cfg));
     write_json(cfg.out + "/throughput.json", throughput(cfg, t1));
-    write_json(cfg.out + "/costs.json", part_costs(cfg, t1));
+    write_json(cfg.out + "/costs.json", part_costs(cfg));
     std::cout << "bench_paper: " << seconds_since(t0) << " s" << std::endl;
   } catch (const std::exception& e) {
     std::cerr << "bench_paper: error: " << e.what() << "\n";
