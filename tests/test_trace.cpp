@@ -420,13 +420,13 @@ TEST_CASE("the automatic step matches h/16 on the sphere and the coarse torus in
     int every;
     double max_ratio, min_fewer;  // bounds: automatic mean / h/16 mean, h/16 steps / automatic steps
   };
-  // Measured at the default 1e-4 h: sphere 1.75e-5 in 6,305 steps against 1.72e-5 in 45,264 at
-  // h/16 (every step ends on an edge, its error estimate below the tolerance); torus 8.4e-3 in
-  // 11,810 against 7.4e-3 in 27,540 (1e-5 h: 7.85e-3 in 22,562). Part of the torus's ratio is
-  // where the points sit: on edges, where M-hat is farther from the torus than inside faces.
-  // Bounds: measured + ~10% (ratios), - ~15% (step counts).
-  Case cases[] = {{"sphere 642 V", exact(make_icosphere(3)), test::unit_sphere(), std::sqrt(3.0), 16, 1.1, 6.0},
-                  {"torus 600 faces", exact(make_torus(25, 12, 3.0, 1.0)), test::torus(3, 1), 4 * std::sqrt(3.0), 10, 1.25, 2.0}};
+  // Measured at the default 1e-4 h: sphere 1.86e-5 in 6,305 steps against 1.72e-5 in 45,264 at
+  // h/16 (every step ends on an edge, its error estimate below the tolerance); torus 7.82e-3 in
+  // 9,282 against 7.42e-3 in 27,540 (its end points: 1.004 times h/16's). Part of the torus's
+  // ratio is where the points sit: on edges, where M-hat is farther from the torus than inside
+  // faces. Bounds: measured + ~10% (ratios), - ~15% (step counts).
+  Case cases[] = {{"sphere 642 V", exact(make_icosphere(3)), test::unit_sphere(), std::sqrt(3.0), 16, 1.2, 6.0},
+                  {"torus 600 faces", exact(make_torus(25, 12, 3.0, 1.0)), test::torus(3, 1), 4 * std::sqrt(3.0), 10, 1.15, 2.5}};
   for (const Case& c : cases) {
     const double h = mean_edge(c.model);
     const Workload w = workload(c.model, c.surface, c.length, c.every, 6);
@@ -441,8 +441,9 @@ TEST_CASE("the automatic step matches h/16 on the sphere and the coarse torus in
 }
 
 TEST_CASE("the automatic step's own error falls with its tolerance") {
-  // End points against h/128 fixed steps on the same M-hat (the 300-vertex torus, whose curvature
-  // jumps across edges are large: fixed steps converge there at first order only).
+  // End points against h/1024 fixed steps on the same M-hat (the 300-vertex torus, whose curvature
+  // jumps across edges are large: fixed steps converge there at order 1.3-1.6 only; h/128 was
+  // itself 6e-6 off, too close for the smallest tolerance).
   const Model m = exact(make_torus(30, 10, 3.0, 1.0));
   const double h = mean_edge(m);
   const double tolerances[] = {1e-4, 1e-6, 1e-8};
@@ -451,7 +452,7 @@ TEST_CASE("the automatic step's own error falls with its tolerance") {
   for (std::size_t v = 0; v < m.mesh().vertex_count(); v += 9) {
     const SurfacePoint p = vertex_point(m, std::uint32_t(v));
     const Vec3 dir = direction_at_angle(m, p, 33.0);
-    const GeodesicPath ref = trace(m, Method::png1, p, dir, {.length = 2.0, .step = Step::absolute(h / 128)});
+    const GeodesicPath ref = trace(m, Method::png1, p, dir, {.length = 2.0, .step = Step::absolute(h / 1024)});
     for (int i = 0; i < 3; ++i) {
       TraceOptions o = automatic(tolerances[i]);
       o.length = 2.0;
@@ -464,10 +465,11 @@ TEST_CASE("the automatic step's own error falls with its tolerance") {
   MESSAGE("torus 300 V: end point error at tolerance 1e-4 h, 1e-6 h, 1e-8 h: " << errors[0] << ", " << errors[1] << ", "
                                                                                << errors[2] << " in " << steps[0] << ", "
                                                                                << steps[1] << ", " << steps[2] << " steps");
-  // Measured: 1.05e-3, 4.7e-5, 5.1e-6 in 662, 2,663, 11,831 steps (the end points' error is the
-  // local errors accumulated over the path, and the torus's geodesics diverge from each other).
-  CHECK(errors[1] < errors[0] / 5);
-  CHECK(errors[2] < errors[1] / 5);
+  // Measured: 2.5e-4, 7.8e-6, 1.35e-6 in 514, 1,374, 3,967 steps (the end points' error is the
+  // local errors accumulated over the path, and the torus's geodesics diverge from each other;
+  // without the plane's predicted shift, 1.05e-3, 4.7e-5, 5.1e-6 in 662, 2,663, 11,831 steps).
+  CHECK(errors[1] < errors[0] / 10);
+  CHECK(errors[2] < errors[1] / 3);
   CHECK(steps[0] < steps[1]);
   CHECK(steps[1] < steps[2]);
 }

@@ -31,8 +31,9 @@ SectionSolver::Status SectionSolver::section(SurfacePoint& at, const SurfaceSamp
   // their guess, start again from the walk of chord along t.
   const SurfacePoint origin = at;
   const double bent = 0.5 * chord * chord * norm(bend);
-  const Vec3 aim = plane.x + chord * plane.t +
-                   (0.5 * chord * chord * std::min(1.0, tuning_.bend_fraction * chord / std::max(bent, 1e-300))) * bend;
+  Vec3 aim = plane.x + chord * plane.t +
+             (0.5 * chord * chord * std::min(1.0, tuning_.bend_fraction * chord / std::max(bent, 1e-300))) * bend;
+  if (plane.offset != 0.0) aim += plane.offset * plane.b;
   const Guess guess = first_guess(at, start, plane, aim, chord, crossings, first_crossing);
   if (guess == Guess::boundary) return Status::boundary;
   const Vec3 expect = aim - plane.x;
@@ -91,7 +92,7 @@ SectionSolver::Status SectionSolver::newton(SurfacePoint& at, const SectionPlane
       jacobian_face = at.face;
     }
     const Vec3 r = s.position - x;
-    const double f1 = dot(r, plane.b), f2 = dot(r, r) - chord * chord;
+    const double f1 = dot(r, plane.b) - plane.offset, f2 = dot(r, r) - chord * chord;
     const double scale = norm(x) + chord;  // converged to round-off (Tuning::plane_residual)
     if (std::abs(f1) <= tuning_.plane_residual * scale && std::abs(f2) <= tuning_.distance_residual * scale * chord) {
       if (!(dot(r, plane.t) > 0.0) || !on_branch(r)) return Status::failed;
@@ -130,11 +131,13 @@ SectionSolver::Status SectionSolver::newton(SurfacePoint& at, const SectionPlane
 
 bool SectionSolver::midpoint_in_face(const SurfacePoint& from, const SurfaceSample& start, const Vec3& t,
                                      const SurfacePoint& to, const SurfaceSample& end, const Vec3& b, double delta,
-                                     SurfacePoint& middle) const {
+                                     SurfacePoint& middle, double offset) const {
   if (to.face != from.face) return false;
   Vec3 t1 = cross(b, end.normal);
   if (dot(t1, end.position - start.position) < 0.0) t1 = -t1;
-  const Bary c0 = chart_displacement(start, t), c1 = chart_displacement(end, normalize(t1));
+  t1 = normalize(t1);
+  if (offset != 0.0) t1 = normalize(t1 + (3.0 * offset / delta) * b);  // y' = 3 offset / delta at the end
+  const Bary c0 = chart_displacement(start, t), c1 = chart_displacement(end, t1);
   middle.face = from.face;
   for (int k = 0; k < 3; ++k) {
     middle.bary[k] = 0.5 * (from.bary[k] + to.bary[k]) + (delta / 8.0) * (c0[k] - c1[k]);
@@ -208,7 +211,7 @@ bool SectionSolver::exit_point(const SurfacePoint& at, const SectionPlane& plane
     // (§3.2), so (S - x) . b is a cubic whose Bernstein coefficients are its control points'.
     const std::array<Vec3, 4> q = surface_.edge_curve(at.face, k);
     double bern[4];
-    for (int m = 0; m < 4; ++m) bern[m] = dot(q[m] - plane.x, plane.b);
+    for (int m = 0; m < 4; ++m) bern[m] = dot(q[m] - plane.x, plane.b) - plane.offset;
     double roots[3];
     const int n = cubic_roots(bern, roots);
     for (int r = 0; r < n; ++r) {
@@ -256,7 +259,7 @@ void SectionSolver::onto_plane_along_edge(SurfacePoint& at, const SectionPlane& 
     l[i0] = 1 - t;
     l[i1] = t;
     const SurfaceSample s = surface_.eval(at.face, l);
-    const double f = dot(s.position - plane.x, plane.b), df = dot(chart_vector(s, along), plane.b);
+    const double f = dot(s.position - plane.x, plane.b) - plane.offset, df = dot(chart_vector(s, along), plane.b);
     if (!(std::abs(df) > 0.0)) break;
     const double next = std::clamp(t - f / df, 0.0, 1.0);
     if (std::abs(next - t) < tuning_.slide_tolerance) break;

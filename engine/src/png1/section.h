@@ -15,9 +15,12 @@
 namespace geotrace::png1 {
 
 // The plane of a step's normal section: through x (the step's start on M-hat) with normal
-// b = t x N, the side of t ahead.
+// b = t x N, the side of t ahead. An automatic step (§4.6) shifts it by `offset` along b, the
+// geodesic's predicted distance from the normal section's plane at the step's end: the plane
+// is then {p : (p - x) . b = offset}.
 struct SectionPlane {
   Vec3 x, t, b;
+  double offset = 0.0;
 };
 
 // Crossing i is labelled with the face the walk left there, so the faces visited are
@@ -56,8 +59,11 @@ class SectionSolver {
   // normal section's tangent there, b x N, which the end sample gives exactly), at half the arc
   // length delta: O(delta^4) from the section's own midpoint, as accurate as RK4 needs. False
   // (the caller solves the half step) when the step leaves the face or the middle would.
+  // `offset`: the end's shift along b (an automatic step's plane), whose cubic y = offset (s / delta)^3
+  // the end tangent then carries.
   bool midpoint_in_face(const SurfacePoint& from, const SurfaceSample& start, const Vec3& t, const SurfacePoint& to,
-                        const SurfaceSample& end, const Vec3& b, double delta, SurfacePoint& middle) const;
+                        const SurfaceSample& end, const Vec3& b, double delta, SurfacePoint& middle,
+                        double offset = 0.0) const;
 
   // Where the plane leaves the face of `at` ahead (the event of an automatic step, §4.6): the
   // point of the face's boundary curves in `plane` ahead of plane.x (along plane.t) nearest to

@@ -22,11 +22,13 @@ class StepSolver::Samples final : public StageSamples {
     const SectionSolver& sections = solver_.sections_;
     SurfacePoint point;
     bool found = fraction == 0.5 && sections.midpoint_in_face(from_.at, from_.shape.sample, plane_.t, end_,
-                                                              end_shape_.sample, plane_.b, delta_, point);
+                                                              end_shape_.sample, plane_.b, delta_, point, plane_.offset);
     if (!found) {
       point = from_.at;
       const double chord = section_chord(fraction * delta_, norm2(bend_), solver_.tuning_.chord_shortening);
-      found = sections.section(point, from_.shape.sample, plane_, bend_, chord, nullptr, branch_check_) == Status::ok;
+      SectionPlane plane = plane_;  // an automatic step's shift grows as the cube of the arc length
+      if (plane.offset != 0.0) plane.offset *= fraction * fraction * fraction;
+      found = sections.section(point, from_.shape.sample, plane, bend_, chord, nullptr, branch_check_) == Status::ok;
     }
     if (!found) return std::nullopt;
     return solver_.surface_.shape(point.face, point.bary);
@@ -63,26 +65,40 @@ StepResult StepSolver::step(const StepStart& from, double delta) {
 
 StepResult StepSolver::step_automatic(const StepStart& from, double wanted) {
   const Vec3 n = from.shape.sample.normal;
-  const SectionPlane plane{from.shape.sample.position, from.tangent, cross(from.tangent, n)};
+  SectionPlane plane{from.shape.sample.position, from.tangent, cross(from.tangent, n)};
   const Vec3 bend = tangent_rate(from.shape, from.tangent);
-  // The event: where the plane leaves the face. A step that would pass it ends there instead, so
-  // that every step's stages lie on one patch, where M-hat is smooth (§4.6).
+  // The geodesic leaves the plane of the normal section as y(s) = lift s^3 along b (§4.6):
+  // lift = k_n (dN(T) . b) / 6, both from the start's shape operator.
+  const double lift = dot(bend, n) * dot(from.shape.normal_derivative(from.tangent), plane.b) / 6.0;
+  // Near a corner, where the patch is only C1 and its curvature grows without bound, the
+  // prediction is not to be trusted: a shift above lift_fraction of the step is not made.
+  auto shifted = [&](double arc) {
+    SectionPlane p = plane;
+    const double offset = lift * arc * arc * arc;
+    if (std::abs(offset) <= tuning_.lift_fraction * arc) p.offset = offset;
+    return p;
+  };
+  // The event: where the (shifted) plane leaves the face. A step that would pass it ends there
+  // instead, so that every step's stages lie on one patch, where M-hat is smooth (§4.6).
   SurfacePoint exit;
   Vec3 exit_position;
   double exit_arc = std::numeric_limits<double>::infinity();
   if (sections_.exit_point(from.at, plane, exit, exit_position)) {
-    const double chord = norm(exit_position - plane.x);
-    exit_arc = section_arc(chord, norm2(bend), tuning_.chord_shortening);
+    exit_arc = section_arc(norm(exit_position - plane.x), norm2(bend), tuning_.chord_shortening);
+    // Once more in the plane shifted for that length (its shift changes the exit at fourth order).
+    if (lift != 0.0 && sections_.exit_point(from.at, shifted(exit_arc), exit, exit_position))
+      exit_arc = section_arc(norm(exit_position - plane.x), norm2(bend), tuning_.chord_shortening);
     if (!(exit_arc > tuning_.event_floor * wanted)) exit_arc = std::numeric_limits<double>::infinity();
   }
   double delta = wanted;
   StepResult result;
   for (int tries = 0; tries < tuning_.automatic_tries; ++tries) {
     const bool event = exit_arc <= delta;
-    const Status status = event ? attempt_event(from, plane, bend, exit, exit_arc, result)
-                                : attempt(from, plane, bend, delta, false, true, result);
+    const SectionPlane step_plane = shifted(event ? exit_arc : delta);
+    const Status status = event ? attempt_event(from, step_plane, bend, exit, exit_arc, result)
+                                : attempt(from, step_plane, bend, delta, false, true, result);
     if (status == Status::boundary) return result;
-    if (status == Status::ok) bound_section_error(plane, delta_of(event, exit_arc, delta), result);
+    if (status == Status::ok) bound_section_error(step_plane, delta_of(event, exit_arc, delta), result);
     if (status == Status::ok && result.accepted) {
       // After an event the next step may be as long as this one was meant to be.
       if (event) result.proposed_length = std::max(result.proposed_length, wanted);
@@ -95,19 +111,18 @@ StepResult StepSolver::step_automatic(const StepStart& from, double wanted) {
 }
 
 void StepSolver::bound_section_error(const SectionPlane& plane, double delta, StepResult& out) const {
-  // The step's end lies in the plane of the normal section of T; the geodesic leaves that plane
-  // at third order (where it has geodesic torsion), y(s) = a s^3 / 6 along b, so its tangent ends
-  // with the b-component a delta^2 / 2 that T' carries and its end a third of that times delta
-  // off the plane (§4.6).
-  const double section_error = (delta / 3.0) * std::abs(dot(out.tangent, plane.b));
+  // The step's end lies in the plane shifted by the predicted y(delta) = lift delta^3 (§4.6). The
+  // geodesic's own shift is the integral of T . b, whose end value T' carries: (delta / 3) T' . b
+  // to the same order. Their difference is the prediction's error, O(delta^4).
+  const double section_error = std::abs((delta / 3.0) * dot(out.tangent, plane.b) - plane.offset);
   if (!(section_error > out.error)) return;
   const double tolerance = options_.tolerance.length(mean_edge_);
   out.error = section_error;
   out.accepted = !(section_error > tolerance);
-  // This error is O(delta^3): its own controller exponent (no root where the step grows by the most).
+  // This error is O(delta^4): its own controller exponent (no root where the step grows by the most).
   const double growth = tuning_.automatic_growth, safety = tuning_.automatic_safety;
-  if (!(section_error * growth * growth * growth > tolerance * safety * safety * safety)) return;
-  const double ratio = safety * std::cbrt(tolerance / section_error);
+  if (!(section_error * growth * growth * growth * growth > tolerance * safety * safety * safety * safety)) return;
+  const double ratio = safety * std::sqrt(std::sqrt(tolerance / section_error));
   out.proposed_length = std::min(out.proposed_length, delta * std::max(ratio, tuning_.automatic_shrink));
 }
 

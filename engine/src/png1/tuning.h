@@ -105,6 +105,10 @@ struct Tuning {
   double automatic_safety = 0.9;
   double automatic_growth = 4.0;
   double automatic_shrink = 0.2;
+  // The predicted shift of the plane (§4.6) is made only while it is at most this fraction of the
+  // step: a geodesic leaving its normal section's plane faster has no useful third-order expansion
+  // (near the corners of a patch, whose curvature is unbounded there).
+  double lift_fraction = 0.01;
   // Attempts of one step (rejections by the error estimate, halvings on failed checks) before
   // the fallback walk.
   int automatic_tries = 16;
