@@ -421,8 +421,8 @@ TEST_CASE("the automatic step matches h/16 on the sphere and the coarse torus in
     double max_ratio, min_fewer;  // bounds: automatic mean / h/16 mean, h/16 steps / automatic steps
   };
   // Measured at the default 1e-4 h: sphere 1.86e-5 in 6,305 steps against 1.72e-5 in 45,264 at
-  // h/16 (every step ends on an edge, its error estimate below the tolerance); torus 7.82e-3 in
-  // 9,282 against 7.42e-3 in 27,540 (its end points: 1.004 times h/16's). Part of the torus's
+  // h/16 (every step ends on an edge, its error estimate below the tolerance); torus 8.05e-3 in
+  // 10,080 against 7.42e-3 in 27,540. Part of the torus's
   // ratio is where the points sit: on edges, where M-hat is farther from the torus than inside
   // faces. Bounds: measured + ~10% (ratios), - ~15% (step counts).
   Case cases[] = {{"sphere 642 V", exact(make_icosphere(3)), test::unit_sphere(), std::sqrt(3.0), 16, 1.2, 6.0},
@@ -465,7 +465,7 @@ TEST_CASE("the automatic step's own error falls with its tolerance") {
   MESSAGE("torus 300 V: end point error at tolerance 1e-4 h, 1e-6 h, 1e-8 h: " << errors[0] << ", " << errors[1] << ", "
                                                                                << errors[2] << " in " << steps[0] << ", "
                                                                                << steps[1] << ", " << steps[2] << " steps");
-  // Measured: 2.5e-4, 7.8e-6, 1.35e-6 in 514, 1,374, 3,967 steps (the end points' error is the
+  // Measured: 6.6e-4, 7.0e-6, 1.35e-6 in 550, 1,387, 3,967 steps (the end points' error is the
   // local errors accumulated over the path, and the torus's geodesics diverge from each other;
   // without the plane's predicted shift, 1.05e-3, 4.7e-5, 5.1e-6 in 662, 2,663, 11,831 steps).
   CHECK(errors[1] < errors[0] / 10);

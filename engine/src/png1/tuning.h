@@ -107,8 +107,9 @@ struct Tuning {
   double automatic_shrink = 0.2;
   // The predicted shift of the plane (§4.6) is made only while it is at most this fraction of the
   // step: a geodesic leaving its normal section's plane faster has no useful third-order expansion
-  // (near the corners of a patch, whose curvature is unbounded there).
-  double lift_fraction = 0.01;
+  // (near the corners of a patch, whose curvature is unbounded there). Measured: at 1 % the
+  // ellipsoid's deviation doubled at 1e-8 h; at 0.1 % it falls with the tolerance.
+  double lift_fraction = 0.001;
   // Attempts of one step (rejections by the error estimate, halvings on failed checks) before
   // the fallback walk.
   int automatic_tries = 16;
