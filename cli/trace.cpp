@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iostream>
 #include <optional>
+#include <span>
 #include <utility>
 
 #include "command.h"
@@ -49,39 +50,58 @@ Seed vertex_seed(std::uint32_t v) {
   return Seed{.kind = Seed::Kind::vertex, .text = "v:" + std::to_string(v), .ids = {std::int64_t(v), 0}};
 }
 
-// Where each traced path goes as it comes: the points file, the summary, the picture's polylines
-// (thinned at once, so a picture of many paths never holds their full polylines), the progress bar.
+// Where each traced path goes: the points file, the summary, the picture's polylines (thinned at
+// once, so a picture of many paths never holds their full polylines), the progress bar. Paths are
+// formatted to bytes on every thread (format); the serial, in-order half only writes the bytes,
+// thins the polylines and moves the bar (write): the CLI then scales like the library.
 class PathSinks {
  public:
   PathSinks(std::ostream* points, std::ostream* summary, OutputFormat format, const OutputInfo& info,
             std::vector<RenderPath>* drawn, double draw_tolerance, Progress& progress)
-      : points_(points), drawn_(drawn), draw_tolerance_(draw_tolerance), progress_(progress) {
-    if (points) writer_.emplace(*points, format, info);
-    if (summary) summaries_.emplace(*summary);
+      : points_(points), summary_(summary), formatter_(format, info), drawn_(drawn), draw_tolerance_(draw_tolerance),
+        progress_(progress) {
+    if (points_) *points_ << formatter_.head();
+    if (summary_) *summary_ << SummaryFormatter::head();
   }
 
-  void take(std::size_t i, const BatchJob& j, GeodesicPath&& path) {
-    const TracedPath t{j.seed, j.direction_index, j.direction, std::move(path)};
-    if (writer_) writer_->write(t);
-    if (summaries_) summaries_->write(t);
-    if (drawn_) {
-      RenderPath& p = drawn_->emplace_back(RenderPath{{}, j.seed, j.direction_index, 0});
-      p.points.reserve(t.path.points.size());
-      for (const PathPoint& q : t.path.points) p.points.push_back(q.xyz);
-      simplify_polyline(p.points, draw_tolerance_);
-    }
-    if (points_ && !*points_) throw InputError("write failed");
-    progress_.update(i + 1);
+  BatchOutput output() {
+    BatchOutput output;
+    output.buffers = kBuffers;
+    output.format = [this](const BatchPosition& at, const BatchJob& j, const GeodesicPath& path,
+                           std::span<std::string> bytes) { format(at, j, path, bytes); };
+    output.write = [this](BatchChunk& chunk) { write(chunk); };
+    return output;
   }
 
   void finish() {
-    if (writer_) writer_->finish();
+    if (points_) *points_ << formatter_.tail();
   }
 
  private:
+  static constexpr std::size_t kPoints = 0, kSummary = 1, kBuffers = 2;  // a chunk's byte buffers
+
+  void format(const BatchPosition& at, const BatchJob& j, const GeodesicPath& path, std::span<std::string> bytes) const {
+    if (points_) formatter_.append(bytes[kPoints], at, j, path);
+    if (summary_) SummaryFormatter::append(bytes[kSummary], j, path);
+  }
+
+  void write(BatchChunk& chunk) {
+    if (points_) points_->write(chunk.bytes[kPoints].data(), std::streamsize(chunk.bytes[kPoints].size()));
+    if (summary_) summary_->write(chunk.bytes[kSummary].data(), std::streamsize(chunk.bytes[kSummary].size()));
+    if (drawn_)
+      for (std::size_t i = 0; i < chunk.paths.size(); ++i) {
+        RenderPath& p = drawn_->emplace_back(RenderPath{{}, chunk.jobs[i].seed, chunk.jobs[i].direction_index, 0});
+        p.points.reserve(chunk.paths[i].points.size());
+        for (const PathPoint& q : chunk.paths[i].points) p.points.push_back(q.xyz);
+        simplify_polyline(p.points, draw_tolerance_);
+      }
+    if ((points_ && !*points_) || (summary_ && !*summary_)) throw InputError("write failed");
+    progress_.update(chunk.first + chunk.paths.size());
+  }
+
   std::ostream* points_;
-  std::optional<PathWriter> writer_;
-  std::optional<SummaryWriter> summaries_;
+  std::ostream* summary_;
+  PathFormatter formatter_;
   std::vector<RenderPath>* drawn_;
   double draw_tolerance_;
   Progress& progress_;
@@ -273,8 +293,7 @@ void TraceCommand::write(const Model& model, const JobGrid& jobs, const BatchOpt
   const double tolerance = drawing ? polyline_tolerance(model, *drawing) : 0.0;
   const auto trace_into = [&](std::ostream* points, std::ostream* summary) {
     PathSinks sinks(points, summary, format, info, drawing ? &drawn : nullptr, tolerance, progress);
-    trace_batch(model, jobs.size(), [&](std::size_t i) { return jobs(i); }, options,
-                [&](std::size_t i, const BatchJob& j, GeodesicPath&& path) { sinks.take(i, j, std::move(path)); });
+    trace_batch(model, jobs.size(), [&](std::size_t i) { return jobs(i); }, options, sinks.output());
     sinks.finish();
   };
   if (out_.empty() && summary_.empty())

@@ -1,12 +1,12 @@
 #include "geotrace/engine/batch.h"
 
-#include <tbb/global_control.h>
 #include <tbb/info.h>
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <memory>
+#include <mutex>
 #include <vector>
 
 namespace geotrace {
@@ -18,46 +18,108 @@ struct Chunk {
   std::size_t first = 0;
   std::vector<BatchJob> jobs;
   std::vector<GeodesicPath> paths;
+  std::vector<std::size_t> first_points;  // BatchPosition::first_point of each path
+  std::vector<std::string> bytes;
+};
+
+// The chunks of one batch, reused: the first stage takes one, the last gives it back, so the
+// byte buffers keep their capacity from chunk to chunk. Both stages are serial but may run at
+// the same time on different threads, hence the lock (taken twice per chunk, not per path).
+class ChunkPool {
+ public:
+  explicit ChunkPool(std::size_t buffers) : buffers_(buffers) {}
+
+  Chunk* take() {
+    const std::lock_guard lock(mutex_);
+    if (free_.empty()) {
+      all_.push_back(std::make_unique<Chunk>());
+      all_.back()->bytes.resize(buffers_);
+      return all_.back().get();
+    }
+    Chunk* c = free_.back();
+    free_.pop_back();
+    return c;
+  }
+
+  void give_back(Chunk* c) {
+    c->jobs.clear();
+    c->paths.clear();
+    c->first_points.clear();
+    for (std::string& b : c->bytes) b.clear();
+    const std::lock_guard lock(mutex_);
+    free_.push_back(c);
+  }
+
+ private:
+  std::size_t buffers_;
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<Chunk>> all_;  // owns every chunk, also those in flight when a stage throws
+  std::vector<Chunk*> free_;
 };
 
 }  // namespace
 
 void trace_batch(const Model& model, std::size_t count, const std::function<BatchJob(std::size_t)>& job,
-                 const BatchOptions& options,
-                 const std::function<void(std::size_t, const BatchJob&, GeodesicPath&&)>& sink) {
+                 const BatchOptions& options, const BatchOutput& output) {
   const int threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
   // Small chunks keep the balance dynamic; a few per thread in flight keep every core busy.
   const std::size_t chunk_size = std::clamp<std::size_t>(count / (std::size_t(threads) * 64), 1, 16);
   const std::size_t live_chunks = std::size_t(threads) * 4;
-  std::size_t next = 0;
+  ChunkPool pool(output.buffers);
+  std::size_t next = 0, points = 0;
+  const auto hand_out = [&](tbb::flow_control& fc) -> Chunk* {
+    if (next >= count) {
+      fc.stop();
+      return nullptr;
+    }
+    Chunk* c = pool.take();
+    c->first = next;
+    const std::size_t end = std::min(count, next + chunk_size);
+    for (; next < end; ++next) c->jobs.push_back(job(next));
+    return c;
+  };
+  const auto trace_chunk = [&](Chunk* c) {
+    for (const BatchJob& j : c->jobs) c->paths.push_back(trace(model, options.method, j.start, j.direction, options.trace));
+    return c;
+  };
+  const auto number_points = [&](Chunk* c) {
+    for (const GeodesicPath& p : c->paths) {
+      c->first_points.push_back(points);
+      points += p.points.size();
+    }
+    return c;
+  };
+  const auto format_chunk = [&](Chunk* c) {
+    if (output.format)
+      for (std::size_t i = 0; i < c->jobs.size(); ++i)
+        output.format({c->first + i, c->first_points[i]}, c->jobs[i], c->paths[i], c->bytes);
+    return c;
+  };
+  const auto write_chunk = [&](Chunk* c) {
+    BatchChunk chunk{c->first, c->jobs, c->paths, c->bytes};
+    output.write(chunk);
+    pool.give_back(c);
+  };
+  using tbb::filter_mode, tbb::make_filter;
   tbb::task_arena arena(threads);
   arena.execute([&] {
-    tbb::parallel_pipeline(
-        live_chunks,
-        tbb::make_filter<void, std::shared_ptr<Chunk>>(tbb::filter_mode::serial_in_order,
-                                                       [&](tbb::flow_control& fc) -> std::shared_ptr<Chunk> {
-                                                         if (next >= count) {
-                                                           fc.stop();
-                                                           return nullptr;
-                                                         }
-                                                         auto c = std::make_shared<Chunk>();
-                                                         c->first = next;
-                                                         const std::size_t end = std::min(count, next + chunk_size);
-                                                         for (; next < end; ++next) c->jobs.push_back(job(next));
-                                                         return c;
-                                                       }) &
-            tbb::make_filter<std::shared_ptr<Chunk>, std::shared_ptr<Chunk>>(
-                tbb::filter_mode::parallel,
-                [&](std::shared_ptr<Chunk> c) {
-                  c->paths.reserve(c->jobs.size());
-                  for (const BatchJob& j : c->jobs)
-                    c->paths.push_back(trace(model, options.method, j.start, j.direction, options.trace));
-                  return c;
-                }) &
-            tbb::make_filter<std::shared_ptr<Chunk>, void>(tbb::filter_mode::serial_in_order, [&](std::shared_ptr<Chunk> c) {
-              for (std::size_t i = 0; i < c->jobs.size(); ++i) sink(c->first + i, c->jobs[i], std::move(c->paths[i]));
-            }));
+    tbb::parallel_pipeline(live_chunks, make_filter<void, Chunk*>(filter_mode::serial_in_order, hand_out) &
+                                            make_filter<Chunk*, Chunk*>(filter_mode::parallel, trace_chunk) &
+                                            make_filter<Chunk*, Chunk*>(filter_mode::serial_in_order, number_points) &
+                                            make_filter<Chunk*, Chunk*>(filter_mode::parallel, format_chunk) &
+                                            make_filter<Chunk*, void>(filter_mode::serial_in_order, write_chunk));
   });
+}
+
+void trace_batch(const Model& model, std::size_t count, const std::function<BatchJob(std::size_t)>& job,
+                 const BatchOptions& options,
+                 const std::function<void(std::size_t, const BatchJob&, GeodesicPath&&)>& sink) {
+  BatchOutput output;
+  output.buffers = 0;
+  output.write = [&](BatchChunk& c) {
+    for (std::size_t i = 0; i < c.jobs.size(); ++i) sink(c.first + i, c.jobs[i], std::move(c.paths[i]));
+  };
+  trace_batch(model, count, job, options, output);
 }
 
 }  // namespace geotrace

@@ -2,10 +2,12 @@
 
 #include <filesystem>
 #include <ostream>
+#include <stdexcept>
 #include <utility>
 
 #include "geotrace/mesh/errors.h"
 #include "json.h"
+#include "text_line.h"
 
 namespace geotrace {
 
@@ -27,98 +29,146 @@ OutputFormat format_from_path(const std::string& path) {
 
 namespace {
 
-nlohmann::json path_json(const OutputInfo& info, const TracedPath& t) {
+nlohmann::json path_json(const OutputInfo& info, const BatchJob& job, const GeodesicPath& path) {
   nlohmann::json points = nlohmann::json::array();
-  for (const PathPoint& p : t.path.points) {
+  for (const PathPoint& p : path.points) {
     nlohmann::json q = {{"face", p.point.face.idx()}, {"bary", p.point.bary}, {"xyz", to_json(p.xyz)}};
     if (info.with_surface_points) q["surface_xyz"] = to_json(p.surface_xyz);
     if (p.crossing) q["crossing"] = true;
     points.push_back(std::move(q));
   }
-  nlohmann::json j = {{"seed", t.seed},
-                      {"direction", t.direction},
-                      {"direction_xyz", to_json(t.start_direction)},
-                      {"termination", to_string(t.path.termination)},
-                      {"length_mesh", t.path.length_mesh},
-                      {"length_surface", t.path.length_surface},
-                      {"steps", t.path.steps},
-                      {"fallback_steps", t.path.fallback_steps},
+  nlohmann::json j = {{"seed", job.seed},
+                      {"direction", job.direction_index},
+                      {"direction_xyz", to_json(job.direction)},
+                      {"termination", to_string(path.termination)},
+                      {"length_mesh", path.length_mesh},
+                      {"length_surface", path.length_surface},
+                      {"steps", path.steps},
+                      {"fallback_steps", path.fallback_steps},
                       {"points", std::move(points)}};
-  if (!t.path.message.empty()) j["message"] = t.path.message;
+  if (!path.message.empty()) j["message"] = path.message;
   return j;
+}
+
+// One row per point: path, seed, direction, point, face, barycentrics, xyz (, surface xyz), termination.
+void append_csv(std::string& out, bool with_surface_points, const BatchPosition& at, const BatchJob& job,
+                const GeodesicPath& path) {
+  const std::string_view termination = to_string(path.termination);
+  TextLine line;
+  for (std::size_t k = 0; k < path.points.size(); ++k) {
+    const PathPoint& p = path.points[k];
+    line << at.index << ',' << job.seed << ',' << job.direction_index << ',' << k << ',' << p.point.face.idx() << ','
+         << p.point.bary[0] << ',' << p.point.bary[1] << ',' << p.point.bary[2] << ',' << p.xyz.x << ',' << p.xyz.y << ','
+         << p.xyz.z;
+    if (with_surface_points) line << ',' << p.surface_xyz.x << ',' << p.surface_xyz.y << ',' << p.surface_xyz.z;
+    line << ',' << termination << '\n';
+    line.append_to(out);
+  }
+}
+
+// Its vertices (v), then one polyline (l) through them, numbered from 1 across the whole file:
+// the path's first vertex is the batch's point at.first_point.
+void append_obj(std::string& out, const BatchPosition& at, const GeodesicPath& path) {
+  TextLine line;
+  for (const PathPoint& p : path.points) {
+    line << "v " << p.xyz.x << ' ' << p.xyz.y << ' ' << p.xyz.z << '\n';
+    line.append_to(out);
+  }
+  if (path.points.size() < 2) return;
+  out += 'l';
+  for (std::size_t k = 0; k < path.points.size(); ++k) {
+    line << ' ' << at.first_point + 1 + k;
+    line.append_to(out);
+  }
+  out += '\n';
 }
 
 }  // namespace
 
-PathWriter::PathWriter(std::ostream& out, OutputFormat format, OutputInfo info)
-    : out_(out), format_(format), info_(std::move(info)) {
-  out_.precision(17);
+PathFormatter::PathFormatter(OutputFormat format, OutputInfo info) : format_(format), info_(std::move(info)) {
+  if (format_ == OutputFormat::npy) throw std::invalid_argument("PathFormatter: npy is a folder of arrays (NpyWriter)");
+}
+
+std::string PathFormatter::head() const {
   switch (format_) {
     case OutputFormat::json: {
       std::string head =
           nlohmann::json{{"mesh", info_.mesh}, {"method", info_.method}, {"length", info_.length}, {"step", info_.step}}
               .dump();
       head.pop_back();  // reopen the object to append the streamed "paths" array
-      out_ << head << ",\"paths\":[";
-      break;
+      return head + ",\"paths\":[";
     }
     case OutputFormat::csv:
-      out_ << "path,seed,direction,point,face,b0,b1,b2,x,y,z" << (info_.with_surface_points ? ",sx,sy,sz" : "")
-           << ",termination\n";
-      break;
+      return std::string("path,seed,direction,point,face,b0,b1,b2,x,y,z") + (info_.with_surface_points ? ",sx,sy,sz" : "") +
+             ",termination\n";
     case OutputFormat::obj:
-      out_ << "# geotrace " << info_.method << " geodesics on " << info_.mesh << ": one polyline (l) per path\n";
+      return "# geotrace " + info_.method + " geodesics on " + info_.mesh + ": one polyline (l) per path\n";
+    case OutputFormat::npy:
       break;
   }
+  return {};
+}
+
+void PathFormatter::append(std::string& out, const BatchPosition& at, const BatchJob& job, const GeodesicPath& path) const {
+  switch (format_) {
+    case OutputFormat::json:
+      out += at.index > 0 ? ",\n" : "\n";
+      out += path_json(info_, job, path).dump();
+      break;
+    case OutputFormat::csv:
+      append_csv(out, info_.with_surface_points, at, job, path);
+      break;
+    case OutputFormat::obj:
+      append_obj(out, at, path);
+      break;
+    case OutputFormat::npy:
+      break;
+  }
+}
+
+std::string PathFormatter::tail() const { return format_ == OutputFormat::json ? "\n]}\n" : ""; }
+
+std::string SummaryFormatter::head() {
+  return "seed,direction,termination,length_mesh,length_surface,steps,end_face,end_b0,end_b1,end_b2,end_x,end_y,end_z,"
+         "message\n";
+}
+
+void SummaryFormatter::append(std::string& out, const BatchJob& job, const GeodesicPath& path) {
+  const PathPoint& e = path.points.back();
+  TextLine line;
+  line << job.seed << ',' << job.direction_index << ',' << std::string_view(to_string(path.termination)) << ','
+       << path.length_mesh << ',' << path.length_surface << ',' << path.steps << ',' << e.point.face.idx() << ','
+       << e.point.bary[0] << ',' << e.point.bary[1] << ',' << e.point.bary[2] << ',' << e.xyz.x << ',' << e.xyz.y << ','
+       << e.xyz.z << ',';
+  line.append_to(out);
+  const std::size_t message = out.size();
+  out += path.message;  // unbounded, so not part of the line
+  for (std::size_t i = message; i < out.size(); ++i)
+    if (out[i] == ',' || out[i] == '\n') out[i] = ';';
+  out += '\n';
+}
+
+PathWriter::PathWriter(std::ostream& out, OutputFormat format, OutputInfo info)
+    : out_(out), formatter_(format, std::move(info)) {
+  out_ << formatter_.head();
 }
 
 void PathWriter::write(const TracedPath& t) {
-  const std::size_t index = count_++;
-  switch (format_) {
-    case OutputFormat::json:
-      out_ << (index > 0 ? ",\n" : "\n") << path_json(info_, t).dump();
-      break;
-    case OutputFormat::csv:
-      for (std::size_t k = 0; k < t.path.points.size(); ++k) {
-        const PathPoint& p = t.path.points[k];
-        out_ << index << "," << t.seed << "," << t.direction << "," << k << "," << p.point.face.idx() << ","
-             << p.point.bary[0] << "," << p.point.bary[1] << "," << p.point.bary[2] << "," << p.xyz.x << "," << p.xyz.y
-             << "," << p.xyz.z;
-        if (info_.with_surface_points) out_ << "," << p.surface_xyz.x << "," << p.surface_xyz.y << "," << p.surface_xyz.z;
-        out_ << "," << to_string(t.path.termination) << "\n";
-      }
-      break;
-    case OutputFormat::obj:
-      for (const PathPoint& p : t.path.points) out_ << "v " << p.xyz.x << " " << p.xyz.y << " " << p.xyz.z << "\n";
-      if (t.path.points.size() >= 2) {
-        out_ << "l";
-        for (std::size_t k = 0; k < t.path.points.size(); ++k) out_ << " " << obj_vertices_ + 1 + k;
-        out_ << "\n";
-      }
-      obj_vertices_ += t.path.points.size();
-      break;
-  }
+  text_.clear();
+  formatter_.append(text_, next_, BatchJob{{}, t.start_direction, t.seed, t.direction}, t.path);
+  out_ << text_;
+  ++next_.index;
+  next_.first_point += t.path.points.size();
 }
 
-void PathWriter::finish() {
-  if (format_ == OutputFormat::json) out_ << "\n]}\n";
-}
+void PathWriter::finish() { out_ << formatter_.tail(); }
 
-SummaryWriter::SummaryWriter(std::ostream& out) : out_(out) {
-  out_.precision(17);
-  out_ << "seed,direction,termination,length_mesh,length_surface,steps,end_face,end_b0,end_b1,end_b2,end_x,end_y,end_z,"
-          "message\n";
-}
+SummaryWriter::SummaryWriter(std::ostream& out) : out_(out) { out_ << SummaryFormatter::head(); }
 
 void SummaryWriter::write(const TracedPath& t) {
-  const PathPoint& e = t.path.points.back();
-  std::string message = t.path.message;
-  for (char& c : message)
-    if (c == ',' || c == '\n') c = ';';
-  out_ << t.seed << "," << t.direction << "," << to_string(t.path.termination) << "," << t.path.length_mesh << ","
-       << t.path.length_surface << "," << t.path.steps << "," << e.point.face.idx() << "," << e.point.bary[0] << ","
-       << e.point.bary[1] << "," << e.point.bary[2] << "," << e.xyz.x << "," << e.xyz.y << "," << e.xyz.z << "," << message
-       << "\n";
+  text_.clear();
+  SummaryFormatter::append(text_, BatchJob{{}, t.start_direction, t.seed, t.direction}, t.path);
+  out_ << text_;
 }
 
 void write_paths(std::ostream& out, OutputFormat format, const OutputInfo& info, const std::vector<TracedPath>& paths) {

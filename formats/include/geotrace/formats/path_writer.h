@@ -1,4 +1,5 @@
-// Writing traced paths as they come: JSON, CSV or OBJ, and a CSV summary with one row per path.
+// Writing traced paths as they come: JSON, CSV or OBJ, and a CSV summary with one row per path;
+// the npy folder is npy_writer.h.
 #pragma once
 
 #include <array>
@@ -7,22 +8,26 @@
 #include <string>
 #include <vector>
 
+#include "geotrace/engine/batch.h"
 #include "geotrace/engine/names.h"
 #include "geotrace/engine/path.h"
 
 namespace geotrace {
 
-enum class OutputFormat { json, csv, obj };
+enum class OutputFormat { json, csv, obj, npy };
 
 template <>
 struct EnumTable<OutputFormat> {
-  static constexpr std::array<EnumName<OutputFormat>, 3> entries{
-      {{OutputFormat::json, "json"}, {OutputFormat::csv, "csv"}, {OutputFormat::obj, "obj"}}};
+  static constexpr std::array<EnumName<OutputFormat>, 4> entries{{{OutputFormat::json, "json"},
+                                                                  {OutputFormat::csv, "csv"},
+                                                                  {OutputFormat::obj, "obj"},
+                                                                  {OutputFormat::npy, "npy"}}};
 };
 
-// "json", "csv" or "obj"; throws InputError otherwise.
+// "json", "csv", "obj" or "npy"; throws InputError otherwise.
 OutputFormat parse_output_format(const std::string& name);
-// The format named by a file's extension (.json, .csv, .obj), json when it names none.
+// The format named by a file's extension (.json, .csv, .obj), json when it names none. npy, a
+// folder, is never inferred: it is asked for by name.
 OutputFormat format_from_path(const std::string& path);
 
 // One traced path with where it came from.
@@ -39,18 +44,40 @@ struct OutputInfo {
   bool with_surface_points = true;  // false for flat methods: surface_xyz is left out
 };
 
+// The text of a paths document, one path at a time and each independently of the others (its
+// place in the document is all in BatchPosition), so that many threads may format paths at once
+// (BatchOutput::format): the document is head(), every path's text in path order, then tail().
+class PathFormatter {
+ public:
+  PathFormatter(OutputFormat format, OutputInfo info);  // json, csv or obj
+  std::string head() const;
+  void append(std::string& out, const BatchPosition& at, const BatchJob& job, const GeodesicPath& path) const;
+  std::string tail() const;
+
+ private:
+  OutputFormat format_;
+  OutputInfo info_;
+};
+
+// The summary CSV (one row per path: where it started, how it ended, its lengths and end
+// point), formatted like PathFormatter.
+struct SummaryFormatter {
+  static std::string head();
+  static void append(std::string& out, const BatchJob& job, const GeodesicPath& path);
+};
+
 // Writes paths one at a time as they come (a batch never needs to hold them all).
 class PathWriter {
  public:
-  PathWriter(std::ostream& out, OutputFormat format, OutputInfo info);
+  PathWriter(std::ostream& out, OutputFormat format, OutputInfo info);  // json, csv or obj
   void write(const TracedPath& path);
   void finish();  // closes the document (JSON's closing brackets); call once, after the last path
 
  private:
   std::ostream& out_;
-  OutputFormat format_;
-  OutputInfo info_;
-  std::size_t count_ = 0, obj_vertices_ = 0;
+  PathFormatter formatter_;
+  BatchPosition next_;
+  std::string text_;
 };
 
 // One CSV row per path: where it started, how it ended, its lengths and end point.
@@ -61,6 +88,7 @@ class SummaryWriter {
 
  private:
   std::ostream& out_;
+  std::string text_;
 };
 
 void write_paths(std::ostream& out, OutputFormat format, const OutputInfo& info, const std::vector<TracedPath>& paths);
