@@ -14,6 +14,7 @@
 #include "geotrace/engine/directions.h"
 #include "geotrace/engine/seed.h"
 #include "geotrace/formats/atomic_file.h"
+#include "geotrace/formats/npy_writer.h"
 #include "geotrace/formats/path_writer.h"
 #include "geotrace/mesh/errors.h"
 #include "geotrace/render/render.h"
@@ -50,23 +51,31 @@ Seed vertex_seed(std::uint32_t v) {
   return Seed{.kind = Seed::Kind::vertex, .text = "v:" + std::to_string(v), .ids = {std::int64_t(v), 0}};
 }
 
-// Where each traced path goes: the points file, the summary, the picture's polylines (thinned at
-// once, so a picture of many paths never holds their full polylines), the progress bar. Paths are
-// formatted to bytes on every thread (format); the serial, in-order half only writes the bytes,
-// thins the polylines and moves the bar (write): the CLI then scales like the library.
+// Where each traced path goes: the points (a text file or an npy folder), the summary, the
+// picture's polylines (thinned at once, so a picture of many paths never holds their full
+// polylines), the progress bar. Paths are formatted to bytes on every thread (format); the
+// serial, in-order half only writes the bytes, thins the polylines and moves the bar (write), so
+// the CLI scales like the library.
 class PathSinks {
  public:
-  PathSinks(std::ostream* points, std::ostream* summary, OutputFormat format, const OutputInfo& info,
-            std::vector<RenderPath>* drawn, double draw_tolerance, Progress& progress)
-      : points_(points), summary_(summary), formatter_(format, info), drawn_(drawn), draw_tolerance_(draw_tolerance),
+  struct Targets {
+    std::ostream* points = nullptr;  // json, csv or obj text
+    NpyWriter* arrays = nullptr;     // or npy
+    std::ostream* summary = nullptr;
+  };
+
+  PathSinks(Targets to, OutputFormat format, const OutputInfo& info, std::vector<RenderPath>* drawn,
+            double draw_tolerance, Progress& progress)
+      : to_(to), formatter_(format == OutputFormat::npy ? OutputFormat::json : format, info),
+        summary_slot_(to.arrays ? to.arrays->buffers() : 1), drawn_(drawn), draw_tolerance_(draw_tolerance),
         progress_(progress) {
-    if (points_) *points_ << formatter_.head();
-    if (summary_) *summary_ << SummaryFormatter::head();
+    if (to_.points) *to_.points << formatter_.head();
+    if (to_.summary) *to_.summary << SummaryFormatter::head();
   }
 
   BatchOutput output() {
     BatchOutput output;
-    output.buffers = kBuffers;
+    output.buffers = summary_slot_ + 1;
     output.format = [this](const BatchPosition& at, const BatchJob& j, const GeodesicPath& path,
                            std::span<std::string> bytes) { format(at, j, path, bytes); };
     output.write = [this](BatchChunk& chunk) { write(chunk); };
@@ -74,20 +83,22 @@ class PathSinks {
   }
 
   void finish() {
-    if (points_) *points_ << formatter_.tail();
+    if (to_.points) *to_.points << formatter_.tail();
+    if (to_.arrays) to_.arrays->finish();
   }
 
  private:
-  static constexpr std::size_t kPoints = 0, kSummary = 1, kBuffers = 2;  // a chunk's byte buffers
-
   void format(const BatchPosition& at, const BatchJob& j, const GeodesicPath& path, std::span<std::string> bytes) const {
-    if (points_) formatter_.append(bytes[kPoints], at, j, path);
-    if (summary_) SummaryFormatter::append(bytes[kSummary], j, path);
+    if (to_.points) formatter_.append(bytes[0], at, j, path);
+    if (to_.arrays) to_.arrays->format(bytes.first(summary_slot_), at, j, path);
+    if (to_.summary) SummaryFormatter::append(bytes[summary_slot_], j, path);
   }
 
   void write(BatchChunk& chunk) {
-    if (points_) points_->write(chunk.bytes[kPoints].data(), std::streamsize(chunk.bytes[kPoints].size()));
-    if (summary_) summary_->write(chunk.bytes[kSummary].data(), std::streamsize(chunk.bytes[kSummary].size()));
+    const auto put = [](std::ostream& out, const std::string& bytes) { out.write(bytes.data(), std::streamsize(bytes.size())); };
+    if (to_.points) put(*to_.points, chunk.bytes[0]);
+    if (to_.arrays) to_.arrays->write(chunk.bytes.first(summary_slot_));
+    if (to_.summary) put(*to_.summary, chunk.bytes[summary_slot_]);
     if (drawn_)
       for (std::size_t i = 0; i < chunk.paths.size(); ++i) {
         RenderPath& p = drawn_->emplace_back(RenderPath{{}, chunk.jobs[i].seed, chunk.jobs[i].direction_index, 0});
@@ -95,13 +106,13 @@ class PathSinks {
         for (const PathPoint& q : chunk.paths[i].points) p.points.push_back(q.xyz);
         simplify_polyline(p.points, draw_tolerance_);
       }
-    if ((points_ && !*points_) || (summary_ && !*summary_)) throw InputError("write failed");
+    if ((to_.points && !*to_.points) || (to_.summary && !*to_.summary)) throw InputError("write failed");
     progress_.update(chunk.first + chunk.paths.size());
   }
 
-  std::ostream* points_;
-  std::ostream* summary_;
-  PathFormatter formatter_;
+  Targets to_;
+  PathFormatter formatter_;   // the text formats' (unused for npy)
+  std::size_t summary_slot_;  // the summary's buffer, after the points'
   std::vector<RenderPath>* drawn_;
   double draw_tolerance_;
   Progress& progress_;
@@ -190,8 +201,8 @@ void TraceCommand::add_direction_options(CLI::App& trace) {
 }
 
 void TraceCommand::add_output_options(CLI::App& trace) {
-  trace.add_option("--out", out_, "Output file (default: standard output)");
-  trace.add_option("--format", format_, "json, csv or obj (default: from --out's extension, else json)")
+  trace.add_option("--out", out_, "Output file, or folder for --format npy (default: standard output)");
+  trace.add_option("--format", format_, "json, csv, obj, or npy (a folder of NumPy arrays, named by --out) (default: from --out's extension, else json)")
       ->check(is_name_of<OutputFormat>());
   trace.add_option("--render", render_, "Also draw the paths on the mesh into this PNG (automatic camera)");
   trace.add_option("--render-width", render_width_, "--render: image width in pixels")->capture_default_str();
@@ -233,8 +244,15 @@ DirectionSet TraceCommand::given_directions() const {
 }
 
 OutputFormat TraceCommand::output_format() const {
-  if (!format_.empty()) return parse_output_format(format_);
-  return out_.empty() ? OutputFormat::json : format_from_path(out_);
+  const OutputFormat format =
+      !format_.empty() ? parse_output_format(format_) : out_.empty() ? OutputFormat::json : format_from_path(out_);
+  if (format != OutputFormat::npy) return format;
+  // npy is a folder: --out names it, and a name with a text format's extension is a slip.
+  if (out_.empty()) throw InputError("--format npy writes a folder of arrays: name it with --out");
+  const std::string ext = std::filesystem::path(out_).extension().string();
+  if (!ext.empty() && parse_enum<OutputFormat>(ext.substr(1)) && ext != ".npy")
+    throw InputError("--format npy writes a folder, but --out '" + out_ + "' names a " + ext + " file");
+  return format;
 }
 
 // --render's picture, checked before anything is traced.
@@ -291,16 +309,21 @@ void TraceCommand::write(const Model& model, const JobGrid& jobs, const BatchOpt
   Progress progress(jobs.size(), !quiet_ && !no_progress_ && ::isatty(STDERR_FILENO));
   std::vector<RenderPath> drawn;  // with --render: each path's polyline, thinned as it comes
   const double tolerance = drawing ? polyline_tolerance(model, *drawing) : 0.0;
+  std::optional<NpyWriter> arrays;  // made before tracing: a bad --out fails at once
+  if (format == OutputFormat::npy) arrays.emplace(out_, info);
   const auto trace_into = [&](std::ostream* points, std::ostream* summary) {
-    PathSinks sinks(points, summary, format, info, drawing ? &drawn : nullptr, tolerance, progress);
+    PathSinks sinks({points, arrays ? &*arrays : nullptr, summary}, format, info, drawing ? &drawn : nullptr, tolerance,
+                    progress);
     trace_batch(model, jobs.size(), [&](std::size_t i) { return jobs(i); }, options, sinks.output());
     sinks.finish();
   };
-  if (out_.empty() && summary_.empty())
-    trace_into(render_.empty() ? &std::cout : nullptr, nullptr);
+  const bool text_out = !out_.empty() && !arrays;
+  std::ostream* console = out_.empty() && summary_.empty() && render_.empty() ? &std::cout : nullptr;
+  if (!text_out && summary_.empty())
+    trace_into(console, nullptr);
   else if (summary_.empty())
     write_file_atomically(out_, [&](std::ostream& o) { trace_into(&o, nullptr); });
-  else if (out_.empty())
+  else if (!text_out)
     write_file_atomically(summary_, [&](std::ostream& s) { trace_into(nullptr, &s); });
   else
     write_file_atomically(out_, [&](std::ostream& o) {

@@ -1,10 +1,11 @@
-# Output writers and readers: paths (JSON, CSV, OBJ, summary CSV), the paths reader, the info and
+# Output writers and readers: paths (JSON, CSV, OBJ, summary CSV, npy folder), the paths reader, the info and
 # eval documents, the exponential map's OBJ, atomic files. nlohmann-json stays private.
 add_library(geotrace_formats
   src/atomic_file.cpp
   src/evaluation.cpp
   src/expmap_obj.cpp
   src/info.cpp
+  src/npy_writer.cpp
   src/path_writer.cpp
   src/paths_reader.cpp
 )

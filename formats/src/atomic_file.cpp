@@ -1,5 +1,7 @@
 #include "geotrace/formats/atomic_file.h"
 
+#include <fcntl.h>
+#include <stdio.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -12,8 +14,33 @@
 
 namespace geotrace {
 
+namespace fs = std::filesystem;
+
+namespace {
+
+// Through symbolic links: the file or folder they name (existing or not), not the link.
+fs::path follow_links(fs::path target) {
+  std::error_code ec;
+  for (int hops = 0; hops < 40 && fs::is_symlink(fs::symlink_status(target, ec)); ++hops) {
+    const fs::path next = fs::read_symlink(target, ec);
+    if (ec) break;
+    target = next.is_absolute() ? next : target.parent_path() / next;
+  }
+  return target;
+}
+
+// ".NAME.tmpPID" beside `target`.
+fs::path temp_sibling(const fs::path& target) {
+  std::string name(1, '.');  // appended piecewise: GCC 12 misreports `"." + std::string` (-Wrestrict)
+  name += target.filename().string();
+  name += ".tmp";
+  name += std::to_string(::getpid());
+  return target.parent_path() / name;
+}
+
+}  // namespace
+
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
-  namespace fs = std::filesystem;
   fs::path target(path);
   if (fs::is_directory(target)) throw InputError(path + ": is a directory");
   std::error_code status_error;
@@ -28,17 +55,8 @@ void write_file_atomically(const std::string& path, const std::function<void(std
     if (!out) throw InputError(path + ": write failed");
     return;
   }
-  // Through symbolic links: replace the file they name (existing or not), not the link.
-  for (int hops = 0; hops < 40 && fs::is_symlink(fs::symlink_status(target, status_error)); ++hops) {
-    const fs::path next = fs::read_symlink(target, status_error);
-    if (status_error) break;
-    target = next.is_absolute() ? next : target.parent_path() / next;
-  }
-  std::string name(1, '.');  // appended piecewise: GCC 12 misreports `"." + std::string` (-Wrestrict)
-  name += target.filename().string();
-  name += ".tmp";
-  name += std::to_string(::getpid());
-  const fs::path temp = target.parent_path() / name;
+  target = follow_links(target);  // replace the file a link names, not the link
+  const fs::path temp = temp_sibling(target);
   {
     std::ofstream out(temp, std::ios::binary | std::ios::trunc);
     if (!out) throw InputError(path + ": cannot write (" + std::string(std::strerror(errno)) + ")");
@@ -64,6 +82,53 @@ void write_file_atomically(const std::string& path, const std::function<void(std
     fs::remove(temp, ec);
     throw InputError(path + ": cannot write (" + ec.message() + ")");
   }
+}
+
+AtomicFolder::AtomicFolder(const std::string& path, const std::function<bool(const fs::path&)>& replaceable)
+    : path_(path), target_(path) {
+  if (!target_.has_filename()) target_ = target_.parent_path();  // "out/" names the folder "out"
+  target_ = follow_links(target_);
+  std::error_code ec;
+  const fs::file_status status = fs::status(target_, ec);
+  if (fs::exists(status) && !fs::is_directory(status)) throw InputError(path_ + ": exists and is not a folder");
+  if (fs::is_directory(status) && !fs::is_empty(target_, ec) && !replaceable(target_))
+    throw InputError(path_ + ": is a folder of other files (not replaced)");
+  temp_ = temp_sibling(target_);
+  fs::remove_all(temp_, ec);  // a leftover of a killed run with the same process id
+  if (!fs::create_directory(temp_, ec) || ec)
+    throw InputError(path_ + ": cannot create the folder (" + (ec ? ec.message() : std::string("exists")) + ")");
+}
+
+AtomicFolder::~AtomicFolder() {
+  std::error_code ec;
+  if (!committed_) fs::remove_all(temp_, ec);
+}
+
+void AtomicFolder::commit() {
+  std::error_code ec;
+  if (fs::exists(target_, ec)) {
+    // Swapped in one step (Linux renameat2), so readers see the old folder or the new one; where
+    // the file system cannot swap, the old folder is moved aside first.
+    if (::renameat2(AT_FDCWD, temp_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) != 0) {
+      const fs::path old = temp_.string() + ".old";
+      fs::rename(target_, old, ec);
+      if (ec) throw InputError(path_ + ": cannot replace the folder (" + ec.message() + ")");
+      fs::rename(temp_, target_, ec);
+      if (ec) {
+        fs::rename(old, target_, ec);
+        throw InputError(path_ + ": cannot replace the folder");
+      }
+      committed_ = true;
+      fs::remove_all(old, ec);
+      return;
+    }
+    committed_ = true;
+    fs::remove_all(temp_, ec);  // now the old folder
+    return;
+  }
+  fs::rename(temp_, target_, ec);
+  if (ec) throw InputError(path_ + ": cannot write (" + ec.message() + ")");
+  committed_ = true;
 }
 
 }  // namespace geotrace

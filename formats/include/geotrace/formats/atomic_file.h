@@ -1,6 +1,7 @@
 // The all-or-nothing file write every output of geotrace goes through.
 #pragma once
 
+#include <filesystem>
 #include <functional>
 #include <iosfwd>
 #include <string>
@@ -12,5 +13,27 @@ namespace geotrace {
 // (the file it names is replaced, the link stays); a device, FIFO or socket (/dev/stdout) is
 // written in place. Throws InputError naming the path when it cannot be written.
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
+
+// A folder built under a temporary name beside `path` (temp()) and renamed into place by
+// commit(): a failure never leaves a half-written folder at `path`, and a folder that is never
+// committed is removed. A folder already at `path` is replaced (swapped atomically where the file
+// system can) only when it is empty or `replaceable` says it is a previous output; a symbolic
+// link is followed. Throws InputError naming the path when the folder cannot be made.
+class AtomicFolder {
+ public:
+  AtomicFolder(const std::string& path, const std::function<bool(const std::filesystem::path&)>& replaceable);
+  ~AtomicFolder();
+  AtomicFolder(const AtomicFolder&) = delete;
+  AtomicFolder& operator=(const AtomicFolder&) = delete;
+
+  const std::string& path() const { return path_; }  // as given
+  const std::filesystem::path& temp() const { return temp_; }
+  void commit();
+
+ private:
+  std::string path_;  // as the user gave it, for messages
+  std::filesystem::path target_, temp_;
+  bool committed_ = false;
+};
 
 }  // namespace geotrace

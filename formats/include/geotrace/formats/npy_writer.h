@@ -1,0 +1,65 @@
+// A batch of paths as a folder of NumPy arrays (.npy format 1.0: little-endian, C order), which
+// numpy reads without geotrace. Streamed: memory stays bounded whatever the number of paths.
+//
+// Per point (N = all points of all paths, path after path):
+//   points.npy          float64 (N, 3)  the point on the mesh M (JSON's xyz)
+//   surface_points.npy  float64 (N, 3)  the point on M-hat (surface_xyz); png1 only
+//   faces.npy           uint32  (N,)    its face
+//   bary.npy            float64 (N, 3)  its barycentric coordinates in that face
+//   crossing.npy        bool    (N,)    an inserted edge or vertex crossing
+// Per path (P paths, in job order):
+//   offsets.npy         int64   (P + 1,) path i's points are rows offsets[i] : offsets[i + 1]
+//   seed.npy, direction.npy  int64 (P,)  the seed's and the direction's index
+//   direction_xyz.npy   float64 (P, 3)  the unit tangent it started with
+//   termination.npy     uint8   (P,)    how it ended: meta.json's "termination_codes"
+//   length_mesh.npy, length_surface.npy  float64 (P,)
+//   steps.npy, fallback_steps.npy        int64 (P,)
+// and messages.jsonl (one {"path": i, "message": ...} line per path that has a message) and
+// meta.json (mesh, method, length, step, counts, the termination codes, every array's dtype and
+// shape). Together they carry everything the JSON output does.
+#pragma once
+
+#include <fstream>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "geotrace/engine/batch.h"
+#include "geotrace/formats/atomic_file.h"
+#include "geotrace/formats/path_writer.h"
+
+namespace geotrace {
+
+class NpyWriter {
+ public:
+  // Makes the folder's temporary sibling (AtomicFolder: `folder` may be a previous npy output,
+  // which is replaced, or an empty folder); throws InputError when it cannot.
+  NpyWriter(const std::string& folder, OutputInfo info);
+  ~NpyWriter();
+
+  // BatchOutput::buffers: byte buffers a chunk needs, one per file.
+  std::size_t buffers() const;
+  // BatchOutput::format: one path's rows, appended to bytes[0 .. buffers()). Thread-safe.
+  void format(std::span<std::string> bytes, const BatchPosition& at, const BatchJob& job, const GeodesicPath& path) const;
+  // BatchOutput::write: a chunk's bytes appended to the files, in path order.
+  void write(std::span<const std::string> bytes);
+  // The headers with the final shapes and meta.json, then the folder renamed into place.
+  void finish();
+
+ private:
+  struct File;
+  std::vector<std::size_t> shape(std::size_t slot) const;
+  std::string meta() const;  // meta.json
+
+  OutputInfo info_;
+  AtomicFolder folder_;
+  std::vector<std::unique_ptr<File>> files_;  // one per entry of the array table (npy_writer.cpp)
+  std::size_t paths_ = 0, points_ = 0;
+};
+
+// The NPY 1.0 header of a C-order array: magic, version, then the dict padded with spaces to
+// `size` bytes (a multiple of 64) ending in '\n'. `descr` is numpy's type string ("<f8").
+std::string npy_header(const std::string& descr, const std::vector<std::size_t>& shape, std::size_t size);
+
+}  // namespace geotrace

@@ -1,0 +1,195 @@
+#include "geotrace/formats/npy_writer.h"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cstdint>
+#include <cstring>
+#include <stdexcept>
+#include <utility>
+
+#include "geotrace/mesh/errors.h"
+#include "json.h"
+
+namespace geotrace {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// meta.json's "format": what marks a folder as an npy output that a later run may replace.
+constexpr const char* kFormatName = "geotrace npy";
+constexpr int kFormatVersion = 1;
+// Every header is reserved at this size (a multiple of 64, as NPY 1.0 wants) and rewritten with
+// the final shape at the end: the longest, a 20-digit row count with 3 columns, takes 89 bytes.
+constexpr std::size_t kHeaderBytes = 128;
+
+enum class Rows { point, path, path_plus_one };
+
+struct ArraySpec {
+  const char* name;
+  const char* descr;  // numpy's type string: byte order, kind, item size
+  std::size_t item_bytes, columns;
+  Rows rows;
+  const char* meaning;
+};
+
+// The files of the folder, in the order of `Slot` (the byte buffers of a chunk).
+enum Slot : std::size_t {
+  points, surface_points, faces, bary, crossing, offsets, seed, direction, direction_xyz, termination,
+  length_mesh, length_surface, steps, fallback_steps, messages, slot_count
+};
+
+constexpr std::array<ArraySpec, messages> kArrays{{
+    {"points", "<f8", 8, 3, Rows::point, "the point on the mesh M"},
+    {"surface_points", "<f8", 8, 3, Rows::point, "the point on the smooth surface M-hat (png1 only)"},
+    {"faces", "<u4", 4, 1, Rows::point, "the face of the point"},
+    {"bary", "<f8", 8, 3, Rows::point, "its barycentric coordinates in that face"},
+    {"crossing", "|b1", 1, 1, Rows::point, "an inserted edge or vertex crossing, not a step of the method"},
+    {"offsets", "<i8", 8, 1, Rows::path_plus_one, "path i's points are rows offsets[i]:offsets[i+1]"},
+    {"seed", "<i8", 8, 1, Rows::path, "index of the path's seed"},
+    {"direction", "<i8", 8, 1, Rows::path, "index of its direction for that seed"},
+    {"direction_xyz", "<f8", 8, 3, Rows::path, "the unit tangent it started with"},
+    {"termination", "|u1", 1, 1, Rows::path, "how it ended: termination_codes"},
+    {"length_mesh", "<f8", 8, 1, Rows::path, "length of the polyline on M"},
+    {"length_surface", "<f8", 8, 1, Rows::path, "arc length travelled on M-hat"},
+    {"steps", "<i8", 8, 1, Rows::path, "integration steps (png1) or faces crossed (straightest)"},
+    {"fallback_steps", "<i8", 8, 1, Rows::path, "png1 steps taken as a walk along the tangent"},
+}};
+constexpr const char* kMessagesFile = "messages.jsonl";
+
+// Appends `v` in little-endian byte order (the descr strings above say '<').
+template <class T>
+void put(std::string& out, T v) {
+  std::array<char, sizeof(T)> b;
+  std::memcpy(b.data(), &v, sizeof(T));
+  if constexpr (std::endian::native == std::endian::big) std::reverse(b.begin(), b.end());
+  out.append(b.data(), b.size());
+}
+
+void put(std::string& out, const Vec3& v) {
+  put(out, v.x);
+  put(out, v.y);
+  put(out, v.z);
+}
+
+bool is_npy_output(const fs::path& folder) {
+  std::ifstream in(folder / "meta.json");
+  const nlohmann::json meta = nlohmann::json::parse(in, nullptr, false);
+  return meta.is_object() && meta.value("format", "") == kFormatName;
+}
+
+}  // namespace
+
+struct NpyWriter::File {
+  fs::path path;
+  std::ofstream out;
+};
+
+std::string npy_header(const std::string& descr, const std::vector<std::size_t>& shape, std::size_t size) {
+  std::string dims;  // "N," for one dimension (a Python tuple), else "N, 3"
+  for (std::size_t i = 0; i < shape.size(); ++i) dims += (i > 0 ? ", " : "") + std::to_string(shape[i]);
+  if (shape.size() == 1) dims += ',';
+  std::string dict = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': (" + dims + "), }";
+  const std::string magic("\x93NUMPY\x01\x00", 8);
+  const std::size_t fixed = magic.size() + 2 + dict.size() + 1;  // + header length + '\n'
+  if (fixed > size || size % 64 != 0 || size - magic.size() - 2 > UINT16_MAX)
+    throw std::length_error("npy_header: the header does not fit " + std::to_string(size) + " bytes");
+  dict.append(size - fixed, ' ');
+  dict += '\n';
+  std::string header = magic;
+  put(header, std::uint16_t(size - magic.size() - 2));
+  return header + dict;
+}
+
+NpyWriter::NpyWriter(const std::string& folder, OutputInfo info) : info_(std::move(info)), folder_(folder, is_npy_output) {
+  files_.resize(slot_count);
+  for (std::size_t s = 0; s < slot_count; ++s) {
+    if (s == surface_points && !info_.with_surface_points) continue;
+    const fs::path path = folder_.temp() / (s == messages ? std::string(kMessagesFile) : std::string(kArrays[s].name) + ".npy");
+    files_[s] = std::make_unique<File>(File{path, std::ofstream(path, std::ios::binary | std::ios::trunc)});
+    if (s != messages) files_[s]->out << std::string(kHeaderBytes, ' ');  // rewritten by finish()
+    if (!files_[s]->out) throw InputError(folder + ": cannot write " + path.filename().string());
+  }
+}
+
+NpyWriter::~NpyWriter() = default;
+
+std::size_t NpyWriter::buffers() const { return slot_count; }
+
+void NpyWriter::format(std::span<std::string> bytes, const BatchPosition& at, const BatchJob& job,
+                       const GeodesicPath& path) const {
+  for (const PathPoint& p : path.points) {
+    put(bytes[points], p.xyz);
+    if (info_.with_surface_points) put(bytes[surface_points], p.surface_xyz);
+    put(bytes[faces], p.point.face.idx());
+    for (double b : p.point.bary) put(bytes[bary], b);
+    put(bytes[crossing], std::uint8_t(p.crossing));
+  }
+  put(bytes[offsets], std::int64_t(at.first_point));
+  put(bytes[seed], std::int64_t(job.seed));
+  put(bytes[direction], std::int64_t(job.direction_index));
+  put(bytes[direction_xyz], job.direction);
+  put(bytes[termination], std::uint8_t(path.termination));
+  put(bytes[length_mesh], path.length_mesh);
+  put(bytes[length_surface], path.length_surface);
+  put(bytes[steps], std::int64_t(path.steps));
+  put(bytes[fallback_steps], std::int64_t(path.fallback_steps));
+  if (!path.message.empty()) bytes[messages] += nlohmann::json{{"path", at.index}, {"message", path.message}}.dump() + "\n";
+}
+
+void NpyWriter::write(std::span<const std::string> bytes) {
+  for (std::size_t s = 0; s < slot_count; ++s)
+    if (files_[s]) files_[s]->out.write(bytes[s].data(), std::streamsize(bytes[s].size()));
+  paths_ += bytes[termination].size();  // one byte per path
+  points_ += bytes[crossing].size();    // one byte per point
+  for (const auto& f : files_)
+    if (f && !f->out) throw InputError(folder_.path() + ": write failed");
+}
+
+std::string NpyWriter::meta() const {
+  nlohmann::json codes = nlohmann::json::object();
+  for (const EnumName<Termination>& e : EnumTable<Termination>::entries) codes[std::string(e.name)] = int(e.value);
+  nlohmann::json arrays = nlohmann::json::object();
+  for (std::size_t s = 0; s < kArrays.size(); ++s)
+    if (files_[s])
+      arrays[kArrays[s].name] = {{"dtype", kArrays[s].descr}, {"shape", shape(s)}, {"meaning", kArrays[s].meaning}};
+  const nlohmann::json meta = {{"format", kFormatName},
+          {"version", kFormatVersion},
+          {"mesh", info_.mesh},
+          {"method", info_.method},
+          {"length", info_.length},
+          {"step", info_.step},
+          {"paths", paths_},
+          {"points", points_},
+          {"termination_codes", codes},
+          {"arrays", arrays},
+          {"messages", std::string(kMessagesFile) + ": one {\"path\": i, \"message\": text} line per path with a message"}};
+  return meta.dump(2) + "\n";
+}
+
+std::vector<std::size_t> NpyWriter::shape(std::size_t slot) const {
+  const ArraySpec& a = kArrays[slot];
+  const std::size_t rows = a.rows == Rows::point ? points_ : a.rows == Rows::path ? paths_ : paths_ + 1;
+  return a.columns == 1 ? std::vector<std::size_t>{rows} : std::vector<std::size_t>{rows, a.columns};
+}
+
+void NpyWriter::finish() {
+  std::string end;
+  put(end, std::int64_t(points_));  // offsets[P]: one past the last point
+  files_[offsets]->out.write(end.data(), std::streamsize(end.size()));
+  for (std::size_t s = 0; s < slot_count; ++s) {
+    if (!files_[s]) continue;
+    std::ofstream& out = files_[s]->out;
+    if (s != messages) out.seekp(0) << npy_header(kArrays[s].descr, shape(s), kHeaderBytes);
+    out.close();
+    if (!out) throw InputError(folder_.path() + ": write failed");
+  }
+  std::ofstream meta_file(folder_.temp() / "meta.json");
+  meta_file << meta();
+  meta_file.close();
+  if (!meta_file) throw InputError(folder_.path() + ": write failed");
+  folder_.commit();
+}
+
+}  // namespace geotrace
