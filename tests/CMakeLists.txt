@@ -21,6 +21,7 @@ add_executable(geotrace_tests
   test_api.cpp
   test_fuzz_regressions.cpp
   test_threads.cpp
+  test_output.cpp
   fuzz/fuzz_entries.cpp
 )
 target_link_libraries(geotrace_tests PRIVATE geotrace_engine geotrace_formats geotrace_render geotrace_testing
