@@ -42,6 +42,11 @@ endif()
 add_test(NAME bench_robust_quick COMMAND bench_robust --quick --traces ${robust_quick_traces})
 set_tests_properties(bench_robust_quick PROPERTIES LABELS robust TIMEOUT 900 SKIP_RETURN_CODE 77)
 
+# bench_batch's output smoke run: 600 paths written as csv, json and npy on 1 and 2 threads (a
+# few seconds); fails when the two thread counts wrote different bytes. Its numbers are never checked.
+add_test(NAME bench_batch_output_smoke COMMAND bench_batch --output ${CMAKE_CURRENT_BINARY_DIR}/output_smoke.json --quick)
+set_tests_properties(bench_batch_output_smoke PROPERTIES LABELS bench TIMEOUT 300)
+
 # bench_paper's smoke run: --quick writes every result file as valid JSON with the keys the
 # summary reads and finite numbers, and bench/summarize.py turns them into Markdown and plot
 # tables (bench/smoke_test.py). The full benchmark is bench/run; its numbers are never checked.
