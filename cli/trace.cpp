@@ -95,7 +95,9 @@ class PathSinks {
   }
 
   void write(BatchChunk& chunk) {
-    const auto put = [](std::ostream& out, const std::string& bytes) { out.write(bytes.data(), std::streamsize(bytes.size())); };
+    const auto put = [](std::ostream& out, const std::string& bytes) {
+      out.write(bytes.data(), std::streamsize(bytes.size()));
+    };
     if (to_.points) put(*to_.points, chunk.bytes[0]);
     if (to_.arrays) to_.arrays->write(chunk.bytes.first(summary_slot_));
     if (to_.summary) put(*to_.summary, chunk.bytes[summary_slot_]);
@@ -202,7 +204,9 @@ void TraceCommand::add_direction_options(CLI::App& trace) {
 
 void TraceCommand::add_output_options(CLI::App& trace) {
   trace.add_option("--out", out_, "Output file, or folder for --format npy (default: standard output)");
-  trace.add_option("--format", format_, "json, csv, obj, or npy (a folder of NumPy arrays, named by --out) (default: from --out's extension, else json)")
+  trace.add_option("--format", format_,
+                   "json, csv, obj, or npy: a folder of NumPy arrays named by --out (default: from --out's extension, "
+                   "else json)")
       ->check(is_name_of<OutputFormat>());
   trace.add_option("--render", render_, "Also draw the paths on the mesh into this PNG (automatic camera)");
   trace.add_option("--render-width", render_width_, "--render: image width in pixels")->capture_default_str();

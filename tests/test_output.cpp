@@ -229,7 +229,8 @@ TEST_CASE("npy folders: bad --out gets one line and leaves nothing behind, a pre
   test::check_error_run(npy + " --out " + dir + "/arrays.csv", 1, "names a .csv file");
 
   REQUIRE(test::run_geotrace(npy + " --out " + dir + "/arrays").exit_code == 0);
-  REQUIRE(test::run_geotrace("trace icosphere:2 --random-seeds 2 --directions 12 --length 0.8 --quiet --format npy --out " + dir + "/arrays/").exit_code == 0);
+  const std::string fewer = "trace icosphere:2 --random-seeds 2 --directions 12 --length 0.8 --quiet --format npy";
+  REQUIRE(test::run_geotrace(fewer + " --out " + dir + "/arrays/").exit_code == 0);  // "DIR/" names DIR
   CHECK(nlohmann::json::parse(slurp(dir + "/arrays/meta.json"))["paths"] == 24);
   fs::create_directory(dir + "/empty");
   CHECK(test::run_geotrace(npy + " --out " + dir + "/empty").exit_code == 0);

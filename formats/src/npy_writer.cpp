@@ -106,7 +106,8 @@ NpyWriter::NpyWriter(const std::string& folder, OutputInfo info) : info_(std::mo
   files_.resize(slot_count);
   for (std::size_t s = 0; s < slot_count; ++s) {
     if (s == surface_points && !info_.with_surface_points) continue;
-    const fs::path path = folder_.temp() / (s == messages ? std::string(kMessagesFile) : std::string(kArrays[s].name) + ".npy");
+    const std::string name = s == messages ? std::string(kMessagesFile) : std::string(kArrays[s].name) + ".npy";
+    const fs::path path = folder_.temp() / name;
     files_[s] = std::make_unique<File>(File{path, std::ofstream(path, std::ios::binary | std::ios::trunc)});
     if (s != messages) files_[s]->out << std::string(kHeaderBytes, ' ');  // rewritten by finish()
     if (!files_[s]->out) throw InputError(folder + ": cannot write " + path.filename().string());
