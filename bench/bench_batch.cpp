@@ -13,6 +13,7 @@
 #include <tbb/info.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -112,6 +113,8 @@ std::uint64_t hash_file(const std::filesystem::path& path, std::uint64_t h = 146
 
 struct Written {
   double seconds = 0.0;
+  double format_seconds = 0.0;  // in BatchOutput::format, summed over the threads
+  double write_seconds = 0.0;   // in BatchOutput::write: the serial stage's own work
   std::uintmax_t bytes = 0;
   std::uint64_t hash = 0;
 };
@@ -122,16 +125,24 @@ Written trace_and_write(const Model& m, const std::vector<BatchJob>& jobs, const
                         OutputFormat format, const std::filesystem::path& path) {
   namespace fs = std::filesystem;
   const OutputInfo info{m.path(), "png1", options.trace.length, options.trace.step.length(m.mean_edge_length()), true};
+  using clock = std::chrono::steady_clock;
   const auto job = [&](std::size_t i) { return jobs[i]; };
-  const auto t0 = std::chrono::steady_clock::now();
+  std::atomic<std::int64_t> format_ns{0};
+  std::int64_t write_ns = 0;
+  const auto timed = [](auto&& f, auto& total_ns) {
+    const auto t = clock::now();
+    f();
+    total_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(clock::now() - t).count();
+  };
+  const auto t0 = clock::now();
   if (format == OutputFormat::npy) {
     NpyWriter arrays(path.string(), info);
     BatchOutput output;
     output.buffers = arrays.buffers();
     output.format = [&](const BatchPosition& at, const BatchJob& j, const GeodesicPath& p, std::span<std::string> b) {
-      arrays.format(b, at, j, p);
+      timed([&] { arrays.format(b, at, j, p); }, format_ns);
     };
-    output.write = [&](BatchChunk& c) { arrays.write(c.bytes); };
+    output.write = [&](BatchChunk& c) { timed([&] { arrays.write(c.bytes); }, write_ns); };
     trace_batch(m, jobs.size(), job, options, output);
     arrays.finish();
   } else {
@@ -140,14 +151,18 @@ Written trace_and_write(const Model& m, const std::vector<BatchJob>& jobs, const
     out << formatter.head();
     BatchOutput output;
     output.format = [&](const BatchPosition& at, const BatchJob& j, const GeodesicPath& p, std::span<std::string> b) {
-      formatter.append(b[0], at, j, p);
+      timed([&] { formatter.append(b[0], at, j, p); }, format_ns);
     };
-    output.write = [&](BatchChunk& c) { out.write(c.bytes[0].data(), std::streamsize(c.bytes[0].size())); };
+    output.write = [&](BatchChunk& c) {
+      timed([&] { out.write(c.bytes[0].data(), std::streamsize(c.bytes[0].size())); }, write_ns);
+    };
     trace_batch(m, jobs.size(), job, options, output);
     out << formatter.tail();
   }
   Written w;
-  w.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  w.seconds = std::chrono::duration<double>(clock::now() - t0).count();
+  w.format_seconds = double(format_ns.load()) * 1e-9;
+  w.write_seconds = double(write_ns) * 1e-9;
   std::vector<fs::path> files{path};
   if (fs::is_directory(path)) {
     files.clear();
@@ -176,7 +191,7 @@ int run_output_benchmark(const std::string& out_path, bool quick) {
   bool identical = true;
   for (const OutputFormat format : {OutputFormat::csv, OutputFormat::json, OutputFormat::npy}) {
     nlohmann::json row = {{"format", enum_name(format)}, {"paths", jobs.size()}};
-    double best[3] = {1e300, 1e300, 1e300};
+    double best[3] = {1e300, 1e300, 1e300}, format_s[3] = {}, write_s[3] = {};
     std::uint64_t hashes[3] = {};
     for (int run = 0; run < runs; ++run)
       for (int threads : {1, 2}) {
@@ -184,7 +199,11 @@ int run_output_benchmark(const std::string& out_path, bool quick) {
         options.threads = threads;
         options.trace.length = std::sqrt(3.0);  // the step: h/16, the default
         const Written w = trace_and_write(m, jobs, options, format, dir / ("paths." + std::string(enum_name(format))));
-        best[threads] = std::min(best[threads], w.seconds);
+        if (w.seconds < best[threads]) {
+          best[threads] = w.seconds;
+          format_s[threads] = w.format_seconds;
+          write_s[threads] = w.write_seconds;
+        }
         hashes[threads] = w.hash;
         row["bytes"] = w.bytes;
         row["bytes_per_path"] = double(w.bytes) / double(jobs.size());
@@ -195,10 +214,17 @@ int run_output_benchmark(const std::string& out_path, bool quick) {
     row["time_s_1_thread"] = best[1];
     row["time_s_2_threads"] = best[2];
     row["speedup_2_threads"] = best[1] / best[2];
+    // Where the best runs spent their time: formatting (parallel, summed over the threads) and
+    // the serial stage's writes, which bound the speedup when they approach the wall time.
+    row["format_s_1_thread"] = format_s[1];
+    row["format_s_2_threads"] = format_s[2];
+    row["serial_write_s_1_thread"] = write_s[1];
+    row["serial_write_s_2_threads"] = write_s[2];
     row["megabytes_per_second_2_threads"] = row["bytes"].get<double>() / best[2] / 1e6;
     std::cout << enum_name(format) << ": " << jobs.size() << " paths, " << row["bytes"].get<std::uintmax_t>() / 1e6
               << " MB (" << row["bytes_per_path"].get<double>() << " bytes/path); 1 thread " << best[1] << " s, 2 threads "
-              << best[2] << " s, speedup x" << best[1] / best[2] << (hashes[1] == hashes[2] ? "" : "  DIFFERENT BYTES")
+              << best[2] << " s, speedup x" << best[1] / best[2] << "; formatting " << format_s[1] << " s, serial writes "
+              << write_s[2] << " s" << (hashes[1] == hashes[2] ? "" : "  DIFFERENT BYTES")
               << "\n";
     rows.push_back(row);
   }
