@@ -471,7 +471,7 @@ TEST_CASE("bad input: unknown commands, options, methods and values are usage er
   check_cli_out(t + " --bogus", 2, "--bogus");
   check_cli_out(t + " --method magic", 2, "--method: magic not in {png1,straightest}");
   check_cli_out(t + " --projection sideways", 2, "--projection");
-  check_cli_out(t + " --format xml", 2, "--format: xml not in {json,csv,obj}");
+  check_cli_out(t + " --format xml", 2, "--format: xml not in {json,csv,obj,npy}");
   check_cli_out("trace " + mesh + " --seed v:0 --length 1", 1, "give exactly one of --dir, --angle or --directions");
   check_cli_out("trace " + mesh + " --dir 1,0,0 --length 1", 1, "give seeds with --seed, --seeds or --random-seeds");
   check_api("parse_output_format", [] { parse_output_format("xml"); }, "unknown output format 'xml'");
