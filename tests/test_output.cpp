@@ -323,3 +323,47 @@ TEST_CASE("trace_batch's output seam: every path formatted once with its place, 
   output.write = [](BatchChunk&) {};
   CHECK_THROWS_WITH(trace_batch(m, count, job, options, output), "cannot format");
 }
+
+TEST_CASE("the JSON writer writes the bytes nlohmann::json's dump() gives for the same path") {
+  // The reference is the json tree the writer once built per path; the values include what JSON
+  // cannot hold (written null), signed zeros, subnormals, a message to escape, crossings.
+  std::mt19937_64 rng(9);
+  const auto any_double = [&] {
+    const std::uint64_t bits = rng();
+    double v;
+    std::memcpy(&v, &bits, sizeof v);
+    return v;
+  };
+  GeodesicPath path;
+  const double specials[] = {0.0, -0.0, 1.0, 0.1, 5e-324, 1e300, std::numeric_limits<double>::infinity(),
+                             std::numeric_limits<double>::quiet_NaN()};
+  for (std::size_t i = 0; i < 500; ++i) {
+    const double s = specials[i % std::size(specials)];
+    path.points.push_back({SurfacePoint{Face{std::uint32_t(i * 7919)}, {s, any_double(), any_double()}},
+                           {any_double(), s, any_double()}, {any_double(), any_double(), s}, i % 3 == 0});
+  }
+  path.termination = Termination::degenerate;
+  path.message = "a \"quoted\", tabbed\tline\nand \xc3\xa9";
+  path.length_mesh = any_double();
+  path.length_surface = -0.0;
+  path.steps = 123456789;
+  path.fallback_steps = 2;
+  const Vec3 direction{0.6, -0.8, 0.0};
+  for (const bool surface : {true, false}) {
+    CAPTURE(surface);
+    nlohmann::json points = nlohmann::json::array();
+    for (const PathPoint& p : path.points) {
+      nlohmann::json q = {{"face", p.point.face.idx()}, {"bary", p.point.bary}, {"xyz", {p.xyz.x, p.xyz.y, p.xyz.z}}};
+      if (surface) q["surface_xyz"] = {p.surface_xyz.x, p.surface_xyz.y, p.surface_xyz.z};
+      if (p.crossing) q["crossing"] = true;
+      points.push_back(std::move(q));
+    }
+    const nlohmann::json j = {{"seed", 4},          {"direction", 11},           {"direction_xyz", {0.6, -0.8, 0.0}},
+                              {"termination", "degenerate"}, {"length_mesh", path.length_mesh},
+                              {"length_surface", -0.0}, {"steps", path.steps}, {"fallback_steps", 2},
+                              {"message", path.message},    {"points", points}};
+    std::string got;
+    PathFormatter(OutputFormat::json, {"m", "png1", 1.0, 0.1, surface}).append(got, {3, 0}, BatchJob{{}, direction, 4, 11}, path);
+    CHECK(got == ",\n" + j.dump());
+  }
+}

@@ -1,5 +1,6 @@
 #include "geotrace/formats/path_writer.h"
 
+#include <cmath>
 #include <filesystem>
 #include <ostream>
 #include <stdexcept>
@@ -29,25 +30,51 @@ OutputFormat format_from_path(const std::string& path) {
 
 namespace {
 
-nlohmann::json path_json(const OutputInfo& info, const BatchJob& job, const GeodesicPath& path) {
-  nlohmann::json points = nlohmann::json::array();
-  for (const PathPoint& p : path.points) {
-    nlohmann::json q = {{"face", p.point.face.idx()}, {"bary", p.point.bary}, {"xyz", to_json(p.xyz)}};
-    if (info.with_surface_points) q["surface_xyz"] = to_json(p.surface_xyz);
-    if (p.crossing) q["crossing"] = true;
-    points.push_back(std::move(q));
+// A double as nlohmann::json's dump() writes it, by the function dump() calls (its shortest
+// round-trip Grisu2 digits, "0.0" style zeros, null for NaN and infinities): the JSON paths are
+// written by hand, without building a json tree per path (about 3x faster), in the same bytes.
+constexpr std::size_t kJsonNumberChars = 64;  // the buffer nlohmann's serializer gives it
+
+TextLine& json_number(TextLine& line, double v) {
+  if (!std::isfinite(v)) return line << std::string_view("null");
+  return line.write(kJsonNumberChars, [v](char* first, char* last) { return nlohmann::detail::to_chars(first, last, v); });
+}
+
+TextLine& json_array(TextLine& line, double a, double b, double c) {
+  line << '[';
+  json_number(line, a) << ',';
+  json_number(line, b) << ',';
+  return json_number(line, c) << ']';
+}
+
+// One path as nlohmann's dump() of its object wrote it: no spaces, keys in sorted order (its
+// objects are std::maps), so "direction" < "direction_xyz" < … < "termination".
+void append_json(std::string& out, bool with_surface_points, const BatchPosition& at, const BatchJob& job,
+                 const GeodesicPath& path) {
+  TextLine line;
+  line << std::string_view(at.index > 0 ? ",\n" : "\n") << std::string_view("{\"direction\":") << job.direction_index
+       << std::string_view(",\"direction_xyz\":");
+  json_array(line, job.direction.x, job.direction.y, job.direction.z) << std::string_view(",\"fallback_steps\":")
+                                                                      << path.fallback_steps
+                                                                      << std::string_view(",\"length_mesh\":");
+  json_number(line, path.length_mesh) << std::string_view(",\"length_surface\":");
+  json_number(line, path.length_surface);
+  line.append_to(out);
+  if (!path.message.empty()) out += ",\"message\":" + nlohmann::json(path.message).dump();  // escaped by nlohmann
+  out += ",\"points\":[";
+  for (std::size_t k = 0; k < path.points.size(); ++k) {
+    const PathPoint& p = path.points[k];
+    line << std::string_view(k > 0 ? ",{\"bary\":" : "{\"bary\":");
+    json_array(line, p.point.bary[0], p.point.bary[1], p.point.bary[2]);
+    if (p.crossing) line << std::string_view(",\"crossing\":true");
+    line << std::string_view(",\"face\":") << p.point.face.idx();
+    if (with_surface_points) json_array(line << std::string_view(",\"surface_xyz\":"), p.surface_xyz.x, p.surface_xyz.y, p.surface_xyz.z);
+    json_array(line << std::string_view(",\"xyz\":"), p.xyz.x, p.xyz.y, p.xyz.z) << '}';
+    line.append_to(out);
   }
-  nlohmann::json j = {{"seed", job.seed},
-                      {"direction", job.direction_index},
-                      {"direction_xyz", to_json(job.direction)},
-                      {"termination", to_string(path.termination)},
-                      {"length_mesh", path.length_mesh},
-                      {"length_surface", path.length_surface},
-                      {"steps", path.steps},
-                      {"fallback_steps", path.fallback_steps},
-                      {"points", std::move(points)}};
-  if (!path.message.empty()) j["message"] = path.message;
-  return j;
+  line << std::string_view("],\"seed\":") << job.seed << std::string_view(",\"steps\":") << path.steps
+       << std::string_view(",\"termination\":\"") << std::string_view(to_string(path.termination)) << std::string_view("\"}");
+  line.append_to(out);
 }
 
 // One row per point: path, seed, direction, point, face, barycentrics, xyz (, surface xyz), termination.
@@ -112,8 +139,7 @@ std::string PathFormatter::head() const {
 void PathFormatter::append(std::string& out, const BatchPosition& at, const BatchJob& job, const GeodesicPath& path) const {
   switch (format_) {
     case OutputFormat::json:
-      out += at.index > 0 ? ",\n" : "\n";
-      out += path_json(info_, job, path).dump();
+      append_json(out, info_.with_surface_points, at, job, path);
       break;
     case OutputFormat::csv:
       append_csv(out, info_.with_surface_points, at, job, path);

@@ -20,8 +20,9 @@ inline constexpr int kDoubleDigits = 17;
 
 class TextLine {
  public:
-  // Longest CSV row of the writers: 5 integers of up to 20 digits, 9 doubles of up to 24
-  // characters ("-2.2250738585072014e-308"), a termination name and the separators: under 400.
+  // Longest row of the writers: a CSV row (5 integers of up to 20 digits, 9 doubles of up to 24
+  // characters as "-2.2250738585072014e-308", a termination name, separators) is under 400
+  // characters, a JSON point (9 doubles of up to 25, 1 integer, the keys) under 330.
   static constexpr std::size_t kCapacity = 512;
 
   TextLine& operator<<(double v) { return put(std::to_chars(end_, limit(), v, std::chars_format::general, kDoubleDigits)); }
@@ -35,6 +36,14 @@ class TextLine {
   TextLine& operator<<(std::string_view s) {
     if (s.size() > std::size_t(limit() - end_)) overflow();
     end_ = std::copy(s.begin(), s.end(), end_);
+    return *this;
+  }
+
+  // Up to `most` characters written by `put(first, last)`, which returns the end of what it wrote.
+  template <class Put>
+  TextLine& write(std::size_t most, Put put) {
+    if (most > std::size_t(limit() - end_)) overflow();
+    end_ = put(end_, limit());
     return *this;
   }
 
