@@ -32,7 +32,8 @@ namespace {
 
 // A double as nlohmann::json's dump() writes it, by the function dump() calls (its shortest
 // round-trip Grisu2 digits, "0.0" style zeros, null for NaN and infinities): the JSON paths are
-// written by hand, without building a json tree per path (about 3x faster), in the same bytes.
+// written by hand, without building a json tree per path, in the same bytes: formatting 600
+// sphere paths took 0.46 s through a tree, 0.095 s so (bench_batch --output --quick).
 constexpr std::size_t kJsonNumberChars = 64;  // the buffer nlohmann's serializer gives it
 
 TextLine& json_number(TextLine& line, double v) {
