@@ -177,6 +177,14 @@ Written trace_and_write(const Model& m, const std::vector<BatchJob>& jobs, const
   return w;
 }
 
+// The 1-minute load average (Linux), beside the timings: the speedup only means something when it
+// is well under the core count, other work sharing the cores.
+double load_average() {
+  double load = -1.0;
+  std::ifstream("/proc/loadavg") >> load;
+  return load;
+}
+
 // The output's scaling on the sphere's workload (see the top of the file).
 int run_output_benchmark(const std::string& out_path, bool quick) {
   namespace fs = std::filesystem;
@@ -185,6 +193,7 @@ int run_output_benchmark(const std::string& out_path, bool quick) {
   const Model m = make_model(make_icosphere(3), exact);
   const std::vector<BatchJob> jobs = paper_jobs(m, quick ? 10 : 100);
   const int runs = quick ? 1 : 3;  // best of: the machine may be shared
+  const double load_before = load_average();
   const fs::path dir = fs::temp_directory_path() / ("geotrace-bench-output-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   nlohmann::json rows = nlohmann::json::array();
@@ -232,6 +241,8 @@ int run_output_benchmark(const std::string& out_path, bool quick) {
   std::ofstream(out_path) << nlohmann::json{{"benchmark", "output scaling: trace and write, sphere 642 V (exact normals), "
                                                           "h/16, L = sqrt 3, to the temp folder"},
                                             {"cores", tbb::info::default_concurrency()},
+                                            {"load_average_before", load_before},
+                                            {"load_average_after", load_average()},
                                             {"best_of", runs},
                                             {"rows", rows}}
                                  .dump(2)
