@@ -1,5 +1,6 @@
 #include "geotrace/engine/batch.h"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/info.h>
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
@@ -78,8 +79,12 @@ void trace_batch(const Model& model, std::size_t count, const std::function<Batc
     for (; next < end; ++next) c->jobs.push_back(job(next));
     return c;
   };
+  // One tracer per worker thread, its scratch reused from path to path (PathTracer).
+  tbb::enumerable_thread_specific<std::unique_ptr<PathTracer>> tracers;
   const auto trace_chunk = [&](Chunk* c) {
-    for (const BatchJob& j : c->jobs) c->paths.push_back(trace(model, options.method, j.start, j.direction, options.trace));
+    std::unique_ptr<PathTracer>& tracer = tracers.local();
+    if (!tracer) tracer = std::make_unique<PathTracer>(model, options.method, options.trace);
+    for (const BatchJob& j : c->jobs) c->paths.push_back(tracer->trace(j.start, j.direction));
     return c;
   };
   const auto number_points = [&](Chunk* c) {

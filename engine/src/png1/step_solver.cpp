@@ -71,11 +71,14 @@ StepResult StepSolver::step_automatic(const StepStart& from, double wanted) {
   // lift = k_n (dN(T) . b) / 6, both from the start's shape operator.
   const double lift = dot(bend, n) * dot(from.shape.normal_derivative(from.tangent), plane.b) / 6.0;
   // Near a corner, where the patch is only C1 and its curvature grows without bound, the
-  // prediction is not to be trusted: a shift above lift_fraction of the step is not made.
+  // prediction is not to be trusted: a shift above lift_fraction of the step is not made. Nor is
+  // one far below the tolerance, which buys nothing (a path along an edge of the sphere has a
+  // shift of round-off, which pulls its sections off the edge curve they follow).
+  const double negligible = tuning_.lift_negligible * options_.tolerance.length(mean_edge_);
   auto shifted = [&](double arc) {
     SectionPlane p = plane;
     const double offset = lift * arc * arc * arc;
-    if (std::abs(offset) <= tuning_.lift_fraction * arc) p.offset = offset;
+    if (std::abs(offset) <= tuning_.lift_fraction * arc && std::abs(offset) > negligible) p.offset = offset;
     return p;
   };
   // The event: where the (shifted) plane leaves the face. A step that would pass it ends there
@@ -86,9 +89,10 @@ StepResult StepSolver::step_automatic(const StepStart& from, double wanted) {
   if (sections_.exit_point(from.at, plane, exit, exit_position)) {
     exit_arc = section_arc(norm(exit_position - plane.x), norm2(bend), tuning_.chord_shortening);
     // Once more in the plane shifted for that length (its shift changes the exit at fourth order).
-    if (lift != 0.0 && sections_.exit_point(from.at, shifted(exit_arc), exit, exit_position))
+    if (shifted(exit_arc).offset != 0.0 && sections_.exit_point(from.at, shifted(exit_arc), exit, exit_position))
       exit_arc = section_arc(norm(exit_position - plane.x), norm2(bend), tuning_.chord_shortening);
-    if (!(exit_arc > tuning_.event_floor * wanted)) exit_arc = std::numeric_limits<double>::infinity();
+    // An exit within round-off of the start (a step that ended just short of the edge) is still an
+    // event, however short: crossing an edge from on it sends Newton's iterates to and fro across it.
   }
   double delta = wanted;
   StepResult result;

@@ -96,9 +96,6 @@ struct Tuning {
   // The path's buffer is sized for a point (step or crossing) per this multiple of h: automatic
   // steps end on edges, and the polyline on M crosses about as many (sphere: 4.3 points per h).
   double automatic_points_step = 0.25;
-  // An exit closer than this fraction of the wanted step is no event: the start is on (or within
-  // round-off of) the edge, and the step crosses it.
-  double event_floor = 1e-9;
   // The error controller (EmbeddedRk4Integrator::Control has the same for the tangent's error):
   // the next step aims at this fraction of the tolerance, grows by at most automatic_growth, and
   // a rejected one is retried at least automatic_shrink as long (the usual values of ODE codes).
@@ -110,6 +107,8 @@ struct Tuning {
   // (near the corners of a patch, whose curvature is unbounded there). Measured: at 1 % the
   // ellipsoid's deviation doubled at 1e-8 h; at 0.1 % it falls with the tolerance.
   double lift_fraction = 0.001;
+  // ... and only when it is more than this fraction of the tolerance.
+  double lift_negligible = 0.01;
   // Attempts of one step (rejections by the error estimate, halvings on failed checks) before
   // the fallback walk.
   int automatic_tries = 16;
