@@ -310,8 +310,10 @@ void TraceCommand::run() const {
 
 void TraceCommand::write(const Model& model, const JobGrid& jobs, const BatchOptions& options, OutputFormat format,
                          const std::optional<RenderOptions>& drawing) const {
-  const OutputInfo info{model.path(), to_string(options.method), options.trace.length,
-                        options.trace.step.length(model.mean_edge_length()), options.method == Method::png1};
+  OutputInfo info{model.path(), to_string(options.method), options.trace.length,
+                  options.trace.step.length(model.mean_edge_length()), options.method == Method::png1};
+  if (options.method == Method::png1 && options.trace.control == StepControl::automatic)
+    info.tolerance = options.trace.tolerance.length(model.mean_edge_length());
   Progress progress(jobs.size(), !quiet_ && !no_progress_ && ::isatty(STDERR_FILENO));
   std::vector<RenderPath> drawn;  // with --render: each path's polyline, thinned as it comes
   const double tolerance = drawing ? polyline_tolerance(model, *drawing) : 0.0;

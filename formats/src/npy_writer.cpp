@@ -155,7 +155,7 @@ std::string NpyWriter::meta() const {
   for (std::size_t s = 0; s < kArrays.size(); ++s)
     if (files_[s])
       arrays[kArrays[s].name] = {{"dtype", kArrays[s].descr}, {"shape", shape(s)}, {"meaning", kArrays[s].meaning}};
-  const nlohmann::json meta = {{"format", kFormatName},
+  nlohmann::json meta = {{"format", kFormatName},
           {"version", kFormatVersion},
           {"mesh", info_.mesh},
           {"method", info_.method},
@@ -166,6 +166,7 @@ std::string NpyWriter::meta() const {
           {"termination_codes", codes},
           {"arrays", arrays},
           {"messages", std::string(kMessagesFile) + ": one {\"path\": i, \"message\": text} line per path with a message"}};
+  if (info_.tolerance > 0.0) meta["step"] = "auto", meta["tolerance"] = info_.tolerance;
   return meta.dump(2) + "\n";
 }
 

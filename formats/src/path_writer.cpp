@@ -120,9 +120,9 @@ PathFormatter::PathFormatter(OutputFormat format, OutputInfo info) : format_(for
 std::string PathFormatter::head() const {
   switch (format_) {
     case OutputFormat::json: {
-      std::string head =
-          nlohmann::json{{"mesh", info_.mesh}, {"method", info_.method}, {"length", info_.length}, {"step", info_.step}}
-              .dump();
+      nlohmann::json fields{{"mesh", info_.mesh}, {"method", info_.method}, {"length", info_.length}, {"step", info_.step}};
+      if (info_.tolerance > 0.0) fields["step"] = "auto", fields["tolerance"] = info_.tolerance;
+      std::string head = fields.dump();
       head.pop_back();  // reopen the object to append the streamed "paths" array
       return head + ",\"paths\":[";
     }

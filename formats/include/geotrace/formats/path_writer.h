@@ -42,6 +42,7 @@ struct OutputInfo {
   std::string mesh, method;
   double length = 0.0, step = 0.0;
   bool with_surface_points = true;  // false for flat methods: surface_xyz is left out
+  double tolerance = 0.0;           // > 0: automatic steps at this tolerance ("step" is then written "auto")
 };
 
 // The text of a paths document, one path at a time and each independently of the others (its
