@@ -10,6 +10,11 @@ add_executable(bench_paper bench_paper.cpp)
 target_link_libraries(bench_paper PRIVATE geotrace_engine geotrace_testing nlohmann_json::nlohmann_json geotrace_warnings)
 set_target_properties(bench_paper PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+# Preprocessing (issue 13): `geotrace info` on a 1M-face torus OBJ, end to end and phase by phase.
+add_executable(bench_preprocess bench_preprocess.cpp)
+target_link_libraries(bench_preprocess PRIVATE geotrace_engine nlohmann_json::nlohmann_json geotrace_warnings)
+set_target_properties(bench_preprocess PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
 add_executable(bench_speed bench_speed.cpp)
 target_link_libraries(bench_speed PRIVATE geotrace_engine geotrace_warnings)
 set_target_properties(bench_speed PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
@@ -50,6 +55,13 @@ set_tests_properties(bench_batch_output_smoke PROPERTIES LABELS bench TIMEOUT 30
 # bench_paper's smoke run: --quick writes every result file as valid JSON with the keys the
 # summary reads and finite numbers, and bench/summarize.py turns them into Markdown and plot
 # tables (bench/smoke_test.py). The full benchmark is bench/run; its numbers are never checked.
+# bench_preprocess's smoke run: a 15,842-face torus, one run of each phase and of `geotrace info`
+# (about a second); checks only that it runs and writes its JSON.
+add_test(NAME bench_preprocess_smoke
+         COMMAND bench_preprocess --quick --geotrace $<TARGET_FILE:geotrace> --out ${CMAKE_CURRENT_BINARY_DIR}/preprocess_smoke.json
+                 --dir ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(bench_preprocess_smoke PROPERTIES LABELS bench TIMEOUT 120)
+
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME bench_paper_smoke COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/smoke_test.py $<TARGET_FILE:bench_paper>)

@@ -6,6 +6,7 @@ add_executable(geotrace_tests
   support.cpp
   test_halfedge.cpp
   test_io_obj.cpp
+  test_io_obj_fast.cpp
   test_io_ply_off.cpp
   test_normals.cpp
   test_real_meshes.cpp

@@ -4,8 +4,8 @@
 #include <cctype>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <optional>
+#include <vector>
 
 #include "geotrace/mesh/errors.h"
 #include "geotrace/mesh/generated.h"
@@ -27,7 +27,14 @@ std::string read_file_bytes(const std::string& path) {
   check_regular_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open for reading");
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // In blocks, into a string reserved at the file's size: a character at a time
+  // (istreambuf_iterator) took 0.65 s for a 41 MB file.
+  std::string bytes;
+  std::error_code ec;
+  if (const auto size = std::filesystem::file_size(path, ec); !ec) bytes.reserve(size);
+  std::vector<char> block(std::size_t(1) << 20);
+  while (in.read(block.data(), std::streamsize(block.size())) || in.gcount() > 0)
+    bytes.append(block.data(), std::size_t(in.gcount()));
   if (in.bad()) throw InputError(path + ": read error");
   if (bytes.empty()) throw InputError(path + ": empty file");
   return bytes;

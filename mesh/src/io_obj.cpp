@@ -1,9 +1,11 @@
-// Wavefront OBJ. tinyobjloader does the parsing; a first pass over the text checks what it lets
+// Wavefront OBJ. Plain files take the fast path (io_obj_fast.cpp); the reference reader takes
+// the rest: tinyobjloader does the parsing; a first pass over the text checks what it lets
 // through silently (non-numeric or non-finite coordinates, faces with fewer than three corners,
 // indices out of range) and records each face's line for later error messages.
 #include <tiny_obj_loader.h>
 
 #include <cmath>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -81,6 +83,11 @@ ObjScan scan_obj(const std::string& path, std::string_view text) {
 TriangleSoup read_obj(const std::string& path) { return parse_obj(detail::read_file_bytes(path), path); }
 
 TriangleSoup parse_obj(std::string_view text, const std::string& path) {
+  if (std::optional<TriangleSoup> soup = parse_obj_fast(text, path)) return std::move(*soup);
+  return parse_obj_reference(text, path);
+}
+
+TriangleSoup parse_obj_reference(std::string_view text, const std::string& path) {
   if (detail::looks_binary(text)) throw InputError(path + ": not a text OBJ file (binary data)");
   const ObjScan scan = scan_obj(path, text);
 
