@@ -130,26 +130,44 @@ void reset_peak_resident() {
 // ---------------------------------------------------------------------------------------------
 // The phases, as load_model runs them, each alone.
 
+// CPU time of all this process's threads (user + system), in seconds: less sensitive than wall
+// time to other programs sharing the cores.
+double cpu_seconds() {
+  struct rusage u {};
+  getrusage(RUSAGE_SELF, &u);
+  auto s = [](const timeval& t) { return double(t.tv_sec) + 1e-6 * double(t.tv_usec); };
+  return s(u.ru_utime) + s(u.ru_stime);
+}
+
 struct PhaseMeter {
   json phases = json::object();
   Clock::time_point t0;
-  double heap0 = 0.0;
+  double heap0 = 0.0, cpu0 = 0.0, resident0 = 0.0;
+  // Peaks are reported above the resident set at the start of a pass (what the bench itself
+  // holds, the soup it generated, is not the loader's).
+  void begin_pass() {
+    reset_peak_resident();
+    resident0 = peak_resident_bytes();
+  }
   void start() {
     reset_peak_resident();
     heap0 = heap_bytes();
+    cpu0 = cpu_seconds();
     t0 = Clock::now();
   }
   void stop(const std::string& name) {
-    const double s = seconds_since(t0);
+    const double s = seconds_since(t0), cpu = cpu_seconds() - cpu0;
     json& p = phases[name];
     if (p.is_null() || s < p["seconds"].get<double>()) p["seconds"] = s;
+    if (!p.contains("cpu_seconds") || cpu < p["cpu_seconds"].get<double>()) p["cpu_seconds"] = cpu;
     p["heap_bytes_added"] = heap_bytes() - heap0;
-    p["peak_resident_bytes"] = peak_resident_bytes();
+    p["peak_bytes_above_pass_start"] = peak_resident_bytes() - resident0;
   }
 };
 
 // One pass over every phase; the meter keeps each phase's best time.
 void run_phases(const std::string& path, PhaseMeter& meter) {
+  meter.begin_pass();
   meter.start();
   std::string bytes;
   {
@@ -190,7 +208,7 @@ void run_phases(const std::string& path, PhaseMeter& meter) {
 // `geotrace info` as a user runs it: a child process, its wall time and peak resident memory.
 
 struct ProcessRun {
-  double seconds = 0.0, max_resident_bytes = 0.0;
+  double seconds = 0.0, cpu_seconds = 0.0, max_resident_bytes = 0.0;
 };
 
 ProcessRun run_info(const std::string& geotrace, const std::string& path) {
@@ -208,30 +226,33 @@ ProcessRun run_info(const std::string& geotrace, const std::string& path) {
   const double s = seconds_since(t0);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
     throw std::runtime_error(geotrace + " info " + path + " failed (status " + std::to_string(status) + ")");
-  return {s, 1024.0 * double(usage.ru_maxrss)};
+  auto t = [](const timeval& v) { return double(v.tv_sec) + 1e-6 * double(v.tv_usec); };
+  return {s, t(usage.ru_utime) + t(usage.ru_stime), 1024.0 * double(usage.ru_maxrss)};
 }
 
 json measure_file(const Config& cfg, const std::string& label, const std::string& path) {
   std::vector<double> walls;
-  double wall = 1e300, max_rss = 0.0;
+  double wall = 1e300, cpu = 1e300, max_rss = 0.0;
   for (int r = 0; r < cfg.repeats; ++r) {
     const ProcessRun run = run_info(cfg.geotrace, path);
     walls.push_back(run.seconds);
     wall = std::min(wall, run.seconds);
+    cpu = std::min(cpu, run.cpu_seconds);
     max_rss = std::max(max_rss, run.max_resident_bytes);
   }
   PhaseMeter meter;
   for (int r = 0; r < cfg.repeats; ++r) run_phases(path, meter);
   double sum = 0.0;
   for (const auto& [name, p] : meter.phases.items()) sum += p["seconds"].get<double>();
-  std::cout << label << ": geotrace info " << wall << " s, " << max_rss / 1e6 << " MB peak; phases alone " << sum
-            << " s:";
+  std::cout << label << ": geotrace info " << wall << " s (" << cpu << " s CPU), " << max_rss / 1e6
+            << " MB peak; phases alone " << sum << " s:";
   for (const auto& [name, p] : meter.phases.items()) std::cout << " " << name << " " << p["seconds"].get<double>();
   std::cout << std::endl;
   return {{"file", label},
           {"bytes", std::filesystem::file_size(path)},
           {"info_wall_s", wall},
           {"info_wall_s_runs", walls},
+          {"info_cpu_s", cpu},
           {"info_max_resident_bytes", max_rss},
           {"phases", meter.phases},
           {"phases_sum_s", sum}};

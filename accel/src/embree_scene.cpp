@@ -41,6 +41,12 @@ constexpr double kMaxCoordinate = 1e18;
 // what the exact double computation would keep.
 constexpr double kFloatSlack = 0x1p-16;
 
+// From this many triangles on, the BVH is built compact (RTC_SCENE_FLAG_COMPACT): on the 1M-face
+// torus it saves 27 bytes per face of the process's peak memory (795 -> 768 MB for `geotrace
+// info`) and builds no slower, but its rays take about 1.4x as long (1.1 -> 1.6 us), closest
+// points the same (3.6 us). Small meshes, where memory does not matter, keep the faster rays.
+constexpr std::size_t kCompactSceneTriangles = std::size_t(1) << 18;
+
 // Relative tolerance for a double-precision ray hit point to count as on its triangle.
 constexpr double kExactSlack = 0x1p-44;
 
@@ -286,7 +292,10 @@ struct TriangleScene::Impl {
   ScenePtr scene;
 };
 
-TriangleScene::TriangleScene(std::span<const Vec3> positions, std::span<const Triangle> triangles) {
+TriangleScene::TriangleScene(std::span<const Vec3> positions, std::span<const Triangle> triangles)
+    : TriangleScene(positions, std::vector<Triangle>(triangles.begin(), triangles.end())) {}
+
+TriangleScene::TriangleScene(std::span<const Vec3> positions, std::vector<Triangle>&& triangles) {
   auto impl = std::make_unique<Impl>();
   Mesh& mesh = impl->mesh;
   if (triangles.size() >= kNoFace)
@@ -310,7 +319,7 @@ TriangleScene::TriangleScene(std::span<const Vec3> positions, std::span<const Tr
     mesh.magnitude = std::max(mesh.magnitude, max_abs(p));
   }
   mesh.positions.assign(positions.begin(), positions.end());
-  mesh.triangles.assign(triangles.begin(), triangles.end());
+  mesh.triangles = std::move(triangles);
   mesh.centre = 0.5 * (lo + hi);
   impl->vertices.reserve(3 * positions.size() + 1);
   for (const Vec3& p : positions) {
@@ -321,11 +330,13 @@ TriangleScene::TriangleScene(std::span<const Vec3> positions, std::span<const Tr
   }
   impl->vertices.push_back(0.0f);
 
-  if (!triangles.empty()) {
+  if (!mesh.triangles.empty()) {
     const RTCDevice device = impl->device.handle();
     impl->scene.reset(rtcNewScene(device));
     RTCScene scene = impl->scene.get();
-    rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneFlags(scene, mesh.triangles.size() >= kCompactSceneTriangles
+                                ? RTCSceneFlags(RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_COMPACT)
+                                : RTC_SCENE_FLAG_ROBUST);
     // HIGH (spatial splits) measured no faster for closest points or rays on the bunny and
     // nefertiti, and would hand the same triangle to the point-query callback more than once.
     rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
@@ -333,7 +344,7 @@ TriangleScene::TriangleScene(std::span<const Vec3> positions, std::span<const Tr
     rtcSetSharedGeometryBuffer(geometry.get(), RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                impl->vertices.data(), 0, 3 * sizeof(float), positions.size());
     rtcSetSharedGeometryBuffer(geometry.get(), RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                               mesh.triangles.data(), 0, sizeof(Triangle), triangles.size());
+                               mesh.triangles.data(), 0, sizeof(Triangle), mesh.triangles.size());
     rtcCommitGeometry(geometry.get());
     rtcAttachGeometryByID(scene, geometry.get(), 0);
     impl->device.check("building the triangle geometry");

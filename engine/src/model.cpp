@@ -3,11 +3,22 @@
 #include <tbb/task_group.h>
 
 #include <algorithm>
+#include <utility>
 
 #include "geotrace/mesh/io.h"
 #include "geotrace/mesh/stats.h"
 
 namespace geotrace {
+
+namespace {
+
+// Frees a vector's storage (clear() keeps it).
+template <class T>
+void release(std::vector<T>& v) {
+  std::vector<T>().swap(v);
+}
+
+}  // namespace
 
 Model::Model() = default;
 Model::Model(Model&&) noexcept = default;
@@ -27,6 +38,12 @@ Model make_model(TriangleSoup soup, const LoadOptions& options) {
   model.file_has_normals_ = !soup.corner_normals.empty() &&
                             std::all_of(soup.corner_normals.begin(), soup.corner_normals.end(),
                                         [](const Vec3& n) { return n != Vec3{}; });
+  // The mesh holds the soup's geometry now: free it before the surface's 520 bytes per face
+  // (36 bytes per face; on a million faces peak memory falls by as much).
+  release(soup.positions);
+  release(soup.triangles);
+  release(soup.triangle_polygon);
+  release(soup.polygon_line);
   // The BVH needs only the mesh: build it while the normals and the surface are computed.
   const HalfedgeMesh& mesh = model.mesh_;
   tbb::task_group group;
@@ -34,10 +51,11 @@ Model make_model(TriangleSoup soup, const LoadOptions& options) {
     std::vector<std::array<std::uint32_t, 3>> triangles(mesh.face_count());
     for (std::size_t f = 0; f < triangles.size(); ++f)
       for (int i = 0; i < 3; ++i) triangles[f][i] = mesh.corners(Face{std::uint32_t(f)})[i].idx();
-    model.scene_ = std::make_unique<TriangleScene>(mesh.positions(), triangles);
+    model.scene_ = std::make_unique<TriangleScene>(mesh.positions(), std::move(triangles));
   });
   try {
     model.normals_ = compute_corner_normals(mesh, soup.corner_normals, options.normals, soup.source);
+    release(soup.corner_normals);  // 72 bytes per face, where the file has normals
     model.surface_ = Png1Surface(mesh, model.normals_, options.surface);
   } catch (...) {
     group.wait();

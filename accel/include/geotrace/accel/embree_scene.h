@@ -13,6 +13,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "geotrace/mesh/vec3.h"
 
@@ -55,6 +56,8 @@ class TriangleScene {
   //        or a triangle index out of range; Error when Embree fails to build the BVH.
   TriangleScene(std::span<const Vec3> positions,
                 std::span<const std::array<std::uint32_t, 3>> triangles);
+  // The same, keeping `triangles` instead of a copy (12 bytes per face less at the peak).
+  TriangleScene(std::span<const Vec3> positions, std::vector<std::array<std::uint32_t, 3>>&& triangles);
   ~TriangleScene();
   TriangleScene(TriangleScene&&) noexcept;
   TriangleScene& operator=(TriangleScene&&) noexcept;
