@@ -293,9 +293,13 @@ struct TriangleScene::Impl {
 };
 
 TriangleScene::TriangleScene(std::span<const Vec3> positions, std::span<const Triangle> triangles)
-    : TriangleScene(positions, std::vector<Triangle>(triangles.begin(), triangles.end())) {}
+    : TriangleScene(Keep{}, positions, std::vector<Triangle>(triangles.begin(), triangles.end())) {}
 
-TriangleScene::TriangleScene(std::span<const Vec3> positions, std::vector<Triangle>&& triangles) {
+TriangleScene TriangleScene::keeping(std::span<const Vec3> positions, std::vector<Triangle>&& triangles) {
+  return TriangleScene(Keep{}, positions, std::move(triangles));
+}
+
+TriangleScene::TriangleScene(Keep, std::span<const Vec3> positions, std::vector<Triangle>&& triangles) {
   auto impl = std::make_unique<Impl>();
   Mesh& mesh = impl->mesh;
   if (triangles.size() >= kNoFace)

@@ -51,7 +51,7 @@ Model make_model(TriangleSoup soup, const LoadOptions& options) {
     std::vector<std::array<std::uint32_t, 3>> triangles(mesh.face_count());
     for (std::size_t f = 0; f < triangles.size(); ++f)
       for (int i = 0; i < 3; ++i) triangles[f][i] = mesh.corners(Face{std::uint32_t(f)})[i].idx();
-    model.scene_ = std::make_unique<TriangleScene>(mesh.positions(), std::move(triangles));
+    model.scene_ = std::make_unique<TriangleScene>(TriangleScene::keeping(mesh.positions(), std::move(triangles)));
   });
   try {
     model.normals_ = compute_corner_normals(mesh, soup.corner_normals, options.normals, soup.source);

@@ -1,5 +1,7 @@
 #include "geotrace/mesh/build.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
@@ -45,10 +47,12 @@ EdgeSides pair_sides(const std::vector<std::array<std::uint32_t, 3>>& tri, const
                      const std::string& source) {
   const std::size_t sides = 3 * tri.size();
   std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(sides);
-  for (std::size_t s = 0; s < sides; ++s) {
-    const std::uint64_t a = tri[s / 3][s % 3], b = tri[s / 3][(s + 1) % 3];
-    keyed[s] = {(std::min(a, b) << 32) | std::max(a, b), std::uint32_t(s)};
-  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sides), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t s = r.begin(); s != r.end(); ++s) {
+      const std::uint64_t a = tri[s / 3][s % 3], b = tri[s / 3][(s + 1) % 3];
+      keyed[s] = {(std::min(a, b) << 32) | std::max(a, b), std::uint32_t(s)};
+    }
+  });
   tbb::parallel_sort(keyed.begin(), keyed.end());
   EdgeSides edges;
   edges.side_edge.assign(sides, none);
@@ -235,24 +239,29 @@ void HalfedgeMeshBuilder::link_faces(HalfedgeMesh& m, const Triangles& tri, cons
   m.face_halfedge_.assign(nf, Halfedge());
 
   std::vector<std::uint32_t> side_halfedge(3 * nf);
-  for (std::uint32_t e = 0; e < ne; ++e) {
-    side_halfedge[edges.first[e]] = 2 * e;
-    if (edges.second[e] != none) side_halfedge[edges.second[e]] = 2 * e + 1;
-  }
-  const std::vector<std::uint8_t>& flip = m.face_flipped_;
-  for (std::uint32_t f = 0; f < nf; ++f) {
-    m.face_corners_[f] = {Vertex(tri[f][0]), Vertex(tri[f][1]), Vertex(tri[f][2])};
-    for (std::uint32_t i = 0; i < 3; ++i) {
-      const Halfedge h(side_halfedge[3 * f + i]);
-      // A flipped face runs each side backwards, and its cycle visits the sides in reverse.
-      m.tail_[h.idx()] = Vertex(flip[f] ? tri[f][(i + 1) % 3] : tri[f][i]);
-      m.face_[h.idx()] = Face(f);
-      const Halfedge n(side_halfedge[3 * f + (flip[f] ? (i + 2) % 3 : (i + 1) % 3)]);
-      m.next_[h.idx()] = n;
-      m.prev_[n.idx()] = h;
+  tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, std::uint32_t(ne)), [&](const tbb::blocked_range<std::uint32_t>& r) {
+    for (std::uint32_t e = r.begin(); e != r.end(); ++e) {
+      side_halfedge[edges.first[e]] = 2 * e;
+      if (edges.second[e] != none) side_halfedge[edges.second[e]] = 2 * e + 1;
     }
-    m.face_halfedge_[f] = Halfedge(side_halfedge[3 * f + (flip[f] ? 2 : 0)]);
-  }
+  });
+  const std::vector<std::uint8_t>& flip = m.face_flipped_;
+  // Each halfedge belongs to one face, so the faces fill disjoint entries: in parallel.
+  tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, std::uint32_t(nf)), [&](const tbb::blocked_range<std::uint32_t>& r) {
+    for (std::uint32_t f = r.begin(); f != r.end(); ++f) {
+      m.face_corners_[f] = {Vertex(tri[f][0]), Vertex(tri[f][1]), Vertex(tri[f][2])};
+      for (std::uint32_t i = 0; i < 3; ++i) {
+        const Halfedge h(side_halfedge[3 * f + i]);
+        // A flipped face runs each side backwards, and its cycle visits the sides in reverse.
+        m.tail_[h.idx()] = Vertex(flip[f] ? tri[f][(i + 1) % 3] : tri[f][i]);
+        m.face_[h.idx()] = Face(f);
+        const Halfedge n(side_halfedge[3 * f + (flip[f] ? (i + 2) % 3 : (i + 1) % 3)]);
+        m.next_[h.idx()] = n;
+        m.prev_[n.idx()] = h;
+      }
+      m.face_halfedge_[f] = Halfedge(side_halfedge[3 * f + (flip[f] ? 2 : 0)]);
+    }
+  });
 }
 
 void HalfedgeMeshBuilder::link_boundary_loops(HalfedgeMesh& m, const EdgeSides& edges, const std::string& source) {

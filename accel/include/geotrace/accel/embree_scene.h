@@ -57,7 +57,7 @@ class TriangleScene {
   TriangleScene(std::span<const Vec3> positions,
                 std::span<const std::array<std::uint32_t, 3>> triangles);
   // The same, keeping `triangles` instead of a copy (12 bytes per face less at the peak).
-  TriangleScene(std::span<const Vec3> positions, std::vector<std::array<std::uint32_t, 3>>&& triangles);
+  static TriangleScene keeping(std::span<const Vec3> positions, std::vector<std::array<std::uint32_t, 3>>&& triangles);
   ~TriangleScene();
   TriangleScene(TriangleScene&&) noexcept;
   TriangleScene& operator=(TriangleScene&&) noexcept;
@@ -98,6 +98,8 @@ class TriangleScene {
   std::size_t face_count() const noexcept;
 
  private:
+  struct Keep {};
+  TriangleScene(Keep, std::span<const Vec3> positions, std::vector<std::array<std::uint32_t, 3>>&& triangles);
   struct Impl;
   std::unique_ptr<const Impl> impl_;
 };
