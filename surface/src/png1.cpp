@@ -1,5 +1,6 @@
 #include "geotrace/surface/png1.h"
 
+#include <sys/mman.h>
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
@@ -7,6 +8,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdint>
 #include <new>
 #include <vector>
 
@@ -158,9 +160,20 @@ void sub_patch_rows(SurfaceKind kind, const Vec3 P[3], const Vec3 N[3], const Ve
 }  // namespace
 
 Png1Surface::Patch* Png1Surface::allocate_patches(std::size_t n) {
-  // (Transparent huge pages, asked for with madvise, made a million-face build 3x slower here:
-  // the kernel compacts memory on the faults.)
-  return static_cast<Patch*>(::operator new[](std::max<std::size_t>(n, 1) * sizeof(Patch), std::align_val_t(alignof(Patch))));
+  const std::size_t bytes = std::max<std::size_t>(n, 1) * sizeof(Patch);
+  void* p = ::operator new[](bytes, std::align_val_t(alignof(Patch)));
+  // Fault the pages in with one call (Linux 5.14 and later; elsewhere the faults come one page at
+  // a time, as before): for `geotrace info` on a million faces, 1.7-2.0 -> 0.9-1.2 s of system
+  // time on a KVM guest, where each page fault is a trap. (Transparent huge pages, asked for with
+  // MADV_HUGEPAGE, made a million-face build 3x slower in one run here: the kernel compacts
+  // memory on the faults.)
+#ifdef MADV_POPULATE_WRITE
+  constexpr std::uintptr_t page = 4096;
+  const auto begin = (reinterpret_cast<std::uintptr_t>(p) + page - 1) / page * page;
+  const auto end = (reinterpret_cast<std::uintptr_t>(p) + bytes) / page * page;
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);  // a hint: failure is harmless
+#endif
+  return static_cast<Patch*>(p);
 }
 
 void Png1Surface::FreePatches::operator()(Patch* p) const noexcept {

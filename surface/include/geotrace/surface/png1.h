@@ -111,10 +111,10 @@ class Png1Surface {
     double orientation;  // +1, or -1 where the input corner order runs against the face's winding
     std::uint8_t creases = 0;  // bit k: edge k (corners k, k + 1) is a crease edge
   };
-  // Raw storage, constructed patch by patch inside the parallel build so that its pages are
-  // first touched by the threads that fill them (a value-initialised vector would zero 520 B
-  // per face serially first). On a million faces the page faults of the fresh 520 MB still
-  // cost about as much as the build itself.
+  // Raw storage, constructed patch by patch inside the parallel build (a value-initialised
+  // vector would zero 520 B per face serially first), its pages faulted in by one madvise
+  // (allocate_patches). On a million faces the page faults of the fresh 520 MB cost about as
+  // much as the build itself.
   struct FreePatches {
     void operator()(Patch* p) const noexcept;
   };
