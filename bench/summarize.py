@@ -4,7 +4,8 @@
     bench/summarize.py [--plot-data DIR] RESULTS
 
 reads RESULTS/table1.json, fig8.json, fig13.json, fig16.json, throughput.json and costs.json
-(bench_paper's measurements; batch.json and surface.json too when present) and writes RESULTS/summary.md. With
+(bench_paper's measurements; batch.json, surface.json and preprocess.json too when present) and
+writes RESULTS/summary.md. With
 --plot-data it also writes the tables bench/plots.gp draws into DIR: blocks separated by two blank
 lines, each opening with a header line whose first column is the block's title, and counts.gp
 saying how many. The C++ benchmarks only measure; everything written for people is made here.
@@ -357,6 +358,21 @@ def other_benchmarks(results):
         for r in b["rows"]:
             s += "| %s | %s | %s | %s | %s |\n" % (r["mesh"], js(r["faces"]), num(r["build_us_per_face_1_thread"]),
                                                  num(r["speedup"]), js(r["bytes_per_face"]))
+    if os.path.exists(os.path.join(results, "preprocess.json")):
+        b = read(results, "preprocess.json")
+        s += ("\n## bench_preprocess (preprocess.json)\n\n%s, %s faces. `make_model` on the soup in memory: %s s "
+              "(%s s per million faces; target %s).\n\n| file | MB | `geotrace info` s | CPU s | peak MB |"
+              % (b["mesh"], js(b["faces"]), fixed(b["make_model"]["make_model_s"], 3),
+                 fixed(b["make_model"]["make_model_s_per_million_faces"], 3),
+                 num(b["target_make_model_s_per_million_faces"])))
+        phases = ["read", "parse", "checks", "build", "mesh_checks", "normals", "surface", "bvh"]  # load_model's order
+        s += "".join(" %s s |" % p for p in phases) + "\n|---|---|---|---|---|" + "---|" * len(phases) + "\n"
+        for f in b["files"]:
+            s += "| %s | %s | %s | %s | %s |" % (f["file"], fixed(f["bytes"] / 1e6, 1), fixed(f["info_wall_s"], 2),
+                                                fixed(f["info_cpu_s"], 2), fixed(f["info_max_resident_bytes"] / 1e6, 0))
+            s += "".join(" %s |" % fixed(f["phases"][p]["seconds"], 3) for p in phases) + "\n"
+        s += "\nTargets: `geotrace info` at most %s s and %s MB.\n" % (
+            num(b["target_info_s"]), fixed(b["target_info_resident_bytes"] / 1e6, 0))
     return s
 
 
