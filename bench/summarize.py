@@ -5,11 +5,10 @@
 
 reads RESULTS/table1.json, fig8.json, fig13.json, fig16.json, throughput.json and costs.json
 (bench_paper's measurements; batch.json, surface.json and preprocess.json too when present) and
-writes RESULTS/summary.md. With
---plot-data it also writes the tables bench/plots.gp draws into DIR: blocks separated by two blank
-lines, each opening with a header line whose first column is the block's title, and counts.gp
-saying how many. The C++ benchmarks only measure; everything written for people is made here.
-Standard library only.
+writes RESULTS/summary.md. With --plot-data it also writes the tables bench/plots.gp draws into
+DIR: blocks separated by two blank lines, each opening with a header line whose first column is
+the block's title, and counts.gp saying how many. The C++ benchmarks only measure; everything
+written for people is made here. Standard library only.
 """
 
 import argparse
