@@ -15,7 +15,9 @@
 // DIR (where the OBJ files are written, then removed unless --keep) to the system's temporary
 // folder. --quick
 // uses an 89 x 89 torus (15,842 faces) and one run of each: a smoke run of a few seconds.
+#include <fcntl.h>
 #include <malloc.h>
+#include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -212,14 +214,19 @@ struct ProcessRun {
 };
 
 ProcessRun run_info(const std::string& geotrace, const std::string& path) {
+  // The child's ru_maxrss starts at this process's peak resident set (the kernel carries the
+  // old mm's high-water mark over exec): reset ours to what we hold now, well below the child's.
+  reset_peak_resident();
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  std::string command = geotrace, info = "info", file = path;
+  char* args[] = {command.data(), info.data(), file.data(), nullptr};
   const auto t0 = Clock::now();
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) {
-    if (!std::freopen("/dev/null", "w", stdout)) _exit(126);
-    execl(geotrace.c_str(), geotrace.c_str(), "info", path.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  pid_t pid = 0;
+  const int spawned = posix_spawn(&pid, geotrace.c_str(), &actions, nullptr, args, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) throw std::runtime_error("cannot run " + geotrace);
   int status = 0;
   struct rusage usage {};
   if (wait4(pid, &status, 0, &usage) != pid) throw std::runtime_error("wait4 failed");

@@ -44,7 +44,10 @@ Model make_model(TriangleSoup soup, const LoadOptions& options) {
   release(soup.triangles);
   release(soup.triangle_polygon);
   release(soup.polygon_line);
-  // The BVH needs only the mesh: build it while the normals and the surface are computed.
+  // The BVH needs only the mesh: build it while the normals are computed, and finish it before
+  // the surface's 520 bytes per face are allocated, so that Embree's build buffers never add to
+  // that peak (overlapping the surface, they made the peak of `geotrace info` on a million faces
+  // vary from 756 to 912 MB with the threads' timing).
   const HalfedgeMesh& mesh = model.mesh_;
   tbb::task_group group;
   group.run([&] {
@@ -56,12 +59,12 @@ Model make_model(TriangleSoup soup, const LoadOptions& options) {
   try {
     model.normals_ = compute_corner_normals(mesh, soup.corner_normals, options.normals, soup.source);
     release(soup.corner_normals);  // 72 bytes per face, where the file has normals
-    model.surface_ = Png1Surface(mesh, model.normals_, options.surface);
   } catch (...) {
     group.wait();
     throw;
   }
   group.wait();
+  model.surface_ = Png1Surface(mesh, model.normals_, options.surface);
   return model;
 }
 
