@@ -25,6 +25,10 @@ namespace geotrace::cli {
 
 namespace {
 
+// --adaptive's step when --step is not given: the fixed default of the library (TraceOptions).
+constexpr const char* kAdaptiveDefaultStep = "0.0625h";
+
+
 // Seeds, one per line, '#' starting a comment; errors name the file and line.
 std::vector<Seed> read_seeds_file(const std::string& path) {
   if (std::filesystem::is_directory(path)) throw InputError(path + ": is a directory, not a seeds file");
@@ -165,7 +169,10 @@ class TraceCommand : public Command {
   std::vector<double> angles_;
   int directions_ = 0;
   double length_ = 0.0;
-  std::string step_ = "0.0625h";
+  // The default: automatic steps, or h/16 with --adaptive (which sets its own steps' lengths).
+  std::string step_ = "auto";
+  bool step_given() const { return step_option_ && step_option_->count() > 0; }
+  CLI::Option* step_option_ = nullptr;
   std::string tolerance_ = default_tolerance_text();
   bool adaptive_ = false;
   std::string method_ = "png1";
@@ -189,8 +196,9 @@ void TraceCommand::add_direction_options(CLI::App& trace) {
   trace.add_option("--angle", angles_, "Direction as an angle in degrees from the reference direction (repeatable)");
   trace.add_option("--directions", directions_, "N evenly spaced directions per seed")->check(CLI::Range(1, 1000000000));
   trace.add_option("--length", length_, "Arc length L of every path")->required();
-  trace.add_option("--step", step_,
-                   "Step: auto (error-controlled), a multiple of the mean edge length h (0.0625h) or absolute")
+  step_option_ = trace.add_option("--step", step_,
+                   "Step: auto (error-controlled; 0.0625h with --adaptive), a multiple of the mean edge length h "
+                   "(0.0625h) or absolute")
       ->capture_default_str();
   trace.add_option("--tolerance", tolerance_, "--step auto: local error bound of a step, a multiple of h or absolute")
       ->capture_default_str();
@@ -282,7 +290,7 @@ BatchOptions TraceCommand::batch_options(Method method) const {
   options.method = method;
   options.threads = threads_;
   options.trace.length = length_;
-  set_step(options.trace, step_, tolerance_);
+  set_step(options.trace, adaptive_ && !step_given() ? kAdaptiveDefaultStep : step_, tolerance_);
   options.trace.adaptive = adaptive_;
   options.trace.projection = parse_enum<Projection>(projection_).value();
   return options;
