@@ -372,6 +372,18 @@ def other_benchmarks(results):
             s += "".join(" %s |" % fixed(f["phases"][p]["seconds"], 3) for p in phases) + "\n"
         s += "\nTargets: `geotrace info` at most %s s and %s MB.\n" % (
             num(b["target_info_s"]), fixed(b["target_info_resident_bytes"] / 1e6, 0))
+    if os.path.exists(os.path.join(results, "output.json")):
+        b = read(results, "output.json")
+        s += ("\n## bench_batch --output (output.json)\n\n%s; %s paths, best of %s, load average %s before, %s after."
+              "\n\n| format | bytes/path | 1 thread s | 2 threads s | speedup (target 1.9 for csv) | format s (1 thread) "
+              "| serial write s | same bytes |\n|---|---|---|---|---|---|---|---|\n"
+              % (b["benchmark"], js(b["rows"][0]["paths"]), js(b["best_of"]), num(b["load_average_before"]),
+                 num(b["load_average_after"])))
+        for r in b["rows"]:
+            s += "| %s | %s | %s | %s | %s | %s | %s | %s |\n" % (
+                r["format"], js(round(r["bytes_per_path"])), fixed(r["time_s_1_thread"], 2), fixed(r["time_s_2_threads"], 2),
+                num(r["speedup_2_threads"]), fixed(r["format_s_1_thread"], 2), fixed(r["serial_write_s_1_thread"], 2),
+                "yes" if r["same_bytes_on_1_and_2_threads"] else "NO")
     return s
 
 
