@@ -65,7 +65,7 @@ StepResult StepSolver::step(const StepStart& from, double delta) {
 
 StepResult StepSolver::step_automatic(const StepStart& from, double wanted) {
   const Vec3 n = from.shape.sample.normal;
-  SectionPlane plane{from.shape.sample.position, from.tangent, cross(from.tangent, n)};
+  const SectionPlane plane{from.shape.sample.position, from.tangent, cross(from.tangent, n)};
   const Vec3 bend = tangent_rate(from.shape, from.tangent);
   // The geodesic leaves the plane of the normal section as y(s) = lift s^3 along b (§4.6):
   // lift = k_n (dN(T) . b) / 6, both from the start's shape operator.
@@ -89,27 +89,29 @@ StepResult StepSolver::step_automatic(const StepStart& from, double wanted) {
   if (sections_.exit_point(from.at, plane, exit, exit_position)) {
     exit_arc = section_arc(norm(exit_position - plane.x), norm2(bend), tuning_.chord_shortening);
     // Once more in the plane shifted for that length (its shift changes the exit at fourth order).
-    if (shifted(exit_arc).offset != 0.0 && sections_.exit_point(from.at, shifted(exit_arc), exit, exit_position))
+    const SectionPlane exit_plane = shifted(exit_arc);
+    if (exit_plane.offset != 0.0 && sections_.exit_point(from.at, exit_plane, exit, exit_position))
       exit_arc = section_arc(norm(exit_position - plane.x), norm2(bend), tuning_.chord_shortening);
-    // An exit within round-off of the start (a step that ended just short of the edge) is still an
-    // event, however short: crossing an edge from on it sends Newton's iterates to and fro across it.
   }
+  // An exit within round-off of the start (a step that ended just short of the edge) is still an
+  // event, however short: crossing an edge from on it sends Newton's iterates to and fro across it.
   double delta = wanted;
   StepResult result;
   for (int tries = 0; tries < tuning_.automatic_tries; ++tries) {
     const bool event = exit_arc <= delta;
-    const SectionPlane step_plane = shifted(event ? exit_arc : delta);
-    const Status status = event ? attempt_event(from, step_plane, bend, exit, exit_arc, result)
-                                : attempt(from, step_plane, bend, delta, false, true, result);
+    const double length = event ? exit_arc : delta;  // this attempt's arc length
+    const SectionPlane step_plane = shifted(length);
+    const Status status = event ? attempt_event(from, step_plane, bend, exit, length, result)
+                                : attempt(from, step_plane, bend, length, false, true, result);
     if (status == Status::boundary) return result;
-    if (status == Status::ok) bound_section_error(step_plane, delta_of(event, exit_arc, delta), result);
+    if (status == Status::ok) bound_section_error(step_plane, length, result);
     if (status == Status::ok && result.accepted) {
       // After an event the next step may be as long as this one was meant to be.
       if (event) result.proposed_length = std::max(result.proposed_length, wanted);
       return result;
     }
     // Rejected: retry at the controller's (shorter) length; failed checks: halve, like fixed steps.
-    delta = status == Status::ok ? result.proposed_length : 0.5 * (event ? exit_arc : delta);
+    delta = status == Status::ok ? result.proposed_length : 0.5 * length;
   }
   return fallback_walk(from, wanted);
 }

@@ -99,7 +99,6 @@ class StepSolver {
   // section's plane) to the integrator's error estimate, rejecting and shortening the step when
   // it exceeds the tolerance.
   void bound_section_error(const SectionPlane& plane, double delta, StepResult& out) const;
-  static double delta_of(bool event, double exit_arc, double delta) { return event ? exit_arc : delta; }
   // An automatic step's attempt that ends at `exit` (StepResult::event), arc length `delta`.
   Status attempt_event(const StepStart& from, const SectionPlane& plane, const Vec3& bend, const SurfacePoint& exit,
                        double delta, StepResult& out);

@@ -60,10 +60,10 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction) {
     path.count_step();
     here = step.event ? StepStart{step.across, step.across_shape, step.across_tangent}
                       : StepStart{step.end, step.end_shape, step.tangent};
-    if (automatic())  // a walk proposes nothing: start again from the first step's length
-      wanted = step.proposed_length > 0.0 ? std::min(step.proposed_length, max_step) : delta0;
-    else
-      wanted = step.proposed_length > 0.0 ? step.proposed_length : delta0;
+    // A walk (and a fixed step) proposes nothing: the first step's length again. Automatic steps
+    // are at most max_step.
+    wanted = step.proposed_length > 0.0 ? (automatic() ? std::min(step.proposed_length, max_step) : step.proposed_length)
+                                        : delta0;
   }
 }
 
