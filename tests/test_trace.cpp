@@ -421,8 +421,8 @@ TEST_CASE("the automatic step matches h/16 on the sphere and the coarse torus in
     double max_ratio, min_fewer;  // bounds: automatic mean / h/16 mean, h/16 steps / automatic steps
   };
   // Measured at the default 1e-4 h: sphere 1.86e-5 in 6,305 steps against 1.72e-5 in 45,264 at
-  // h/16 (every step ends on an edge, its error estimate below the tolerance); torus 8.05e-3 in
-  // 10,080 against 7.42e-3 in 27,540. Part of the torus's
+  // h/16 (every step ends on an edge, its error estimate below the tolerance); torus 8.02e-3 in
+  // 10,076 against 7.42e-3 in 27,540. Part of the torus's
   // ratio is where the points sit: on edges, where M-hat is farther from the torus than inside
   // faces. Bounds: measured + ~10% (ratios), - ~15% (step counts).
   Case cases[] = {{"sphere 642 V", exact(make_icosphere(3)), test::unit_sphere(), std::sqrt(3.0), 16, 1.2, 6.0},
