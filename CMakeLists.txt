@@ -16,6 +16,8 @@ option(GEOTRACE_BUILD_BENCH "Build the benchmarks (needs nlohmann-json)" ON)
 option(GEOTRACE_WERROR "Treat warnings in geotrace's own code as errors" OFF)
 set(GEOTRACE_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined or thread")
 option(GEOTRACE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; instruments every target)" OFF)
+# The Python module (python/): on by default where pybind11 and numpy are installed.
+include(cmake/python.cmake)
 if(GEOTRACE_BUILD_TESTS AND NOT GEOTRACE_BUILD_CLI)
   message(FATAL_ERROR "GEOTRACE_BUILD_TESTS needs GEOTRACE_BUILD_CLI (the tests run the program)")
 endif()
@@ -25,7 +27,7 @@ find_package(TBB REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(tinyobjloader REQUIRED)
 # The front ends' packages.
-if(GEOTRACE_BUILD_CLI OR GEOTRACE_BUILD_BENCH)
+if(GEOTRACE_BUILD_CLI OR GEOTRACE_BUILD_BENCH OR GEOTRACE_PYTHON)
   find_package(nlohmann_json 3 REQUIRED)
 endif()
 if(GEOTRACE_BUILD_CLI)
@@ -54,12 +56,17 @@ add_subdirectory(surface)   # the smooth surface M-hat (PNG1 patches)
 add_subdirectory(accel)     # Embree: projection, closest points, rays
 add_subdirectory(engine)    # the geodesic library: model, seeds, tracers, batch, expmap, checks
 # Front ends, on top of the library.
-if(GEOTRACE_BUILD_CLI OR GEOTRACE_BUILD_BENCH)
+if(GEOTRACE_BUILD_CLI OR GEOTRACE_BUILD_BENCH OR GEOTRACE_PYTHON)
   add_subdirectory(formats)  # path writers and readers (JSON, CSV, OBJ), info JSON, atomic files
+endif()
+if(GEOTRACE_BUILD_CLI OR GEOTRACE_BUILD_BENCH)
   add_subdirectory(render)   # pictures: ray-cast shading, tubes, PNG
 endif()
 if(GEOTRACE_BUILD_CLI)
   add_subdirectory(cli)      # the geotrace program
+endif()
+if(GEOTRACE_PYTHON)
+  add_subdirectory(python)   # import geotrace: the library from Python, numpy in and out
 endif()
 if(GEOTRACE_BUILD_TESTS OR GEOTRACE_BUILD_BENCH OR GEOTRACE_FUZZ)
   add_subdirectory(testing)  # ground truth shared by tests and benchmarks

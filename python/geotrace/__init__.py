@@ -1,0 +1,17 @@
+"""geotrace: geodesics on triangle meshes, traced from a point in a direction (the discrete
+exponential map), on a smooth G1 surface of PNG1 patches over the mesh, in C++.
+
+    import geotrace
+    m = geotrace.Model.load("mesh.obj")
+    paths = m.trace([0, 5], length=1.0, n_directions=60)     # seed-major, like `geotrace trace`
+    paths.points[paths.offsets[0]:paths.offsets[1]]          # path 0 on the mesh
+
+Model, Paths and GeodesicTracer (potpourri3d's tracing interface) are documented in
+docs/python.md. Bad input raises InputError or TopologyError, both ValueError.
+"""
+from ._geotrace import InputError, TopologyError, __version__
+from ._model import Model
+from ._paths import Path, Paths
+from ._tracer import GeodesicTracer
+
+__all__ = ["Model", "Paths", "Path", "GeodesicTracer", "InputError", "TopologyError", "__version__"]

@@ -1,0 +1,88 @@
+"""geotrace.Model: a mesh with its normals, smooth surface and BVH, built once, read-only after."""
+import json
+
+from . import _geotrace
+from ._paths import Paths
+
+_DEFAULT_STEP = "0.0625h"
+
+
+class Model:
+    """A triangle mesh ready for tracing: the half-edge mesh, vertex normals, the smooth surface
+    M-hat over it and Embree's BVH. Read-only once built: any number of Python threads may trace
+    on one Model at once (each call releases the GIL).
+
+    Model(V, F, N=None, ...) builds from arrays: V (n, 3) floats, F (m, 3) integer vertex ids
+    (corner order kept, face ids are row numbers), N optional (n, 3) vertex normals. A float64
+    C-order V and a uint32 C-order F are read in place, other dtypes converted.
+
+    normals: "auto" (the file's or N's normals where every corner has one, else area-weighted
+    Voronoi normals), "file" or "voronoi". normalize: map into [-1, 1]^3. split_nonmanifold:
+    split non-manifold vertices instead of refusing them. surface: "png1" or "pn" (plain PN
+    triangles, for comparison). edge_plane: "corners" or "faces" (docs/mathematics.md §3.3).
+    """
+
+    def __init__(self, V, F, N=None, normals="auto", normalize=False, split_nonmanifold=False,
+                 surface="png1", edge_plane="corners"):
+        self._core = _geotrace._Model.from_arrays(V, F, N, normals, normalize, split_nonmanifold,
+                                                  surface, edge_plane)
+
+    @classmethod
+    def load(cls, path, normals="auto", normalize=False, split_nonmanifold=False, surface="png1",
+             edge_plane="corners"):
+        """Reads an OBJ, PLY or OFF file (what `geotrace info` reads)."""
+        model = cls.__new__(cls)
+        model._core = _geotrace._Model.load(str(path), normals, normalize, split_nonmanifold,
+                                            surface, edge_plane)
+        return model
+
+    def info(self):
+        """The keys and values of `geotrace info --json`, as a dict."""
+        return json.loads(self._core.info_json())
+
+    @property
+    def vertex_count(self):
+        return self._core.vertex_count
+
+    @property
+    def face_count(self):
+        return self._core.face_count
+
+    @property
+    def mean_edge_length(self):
+        """h, the unit of lengths written "…h"."""
+        return self._core.mean_edge_length
+
+    def trace(self, seeds, length, directions=None, n_directions=None, angles=None,
+              step=_DEFAULT_STEP, method="png1", threads=0, tolerance=None, adaptive=False,
+              projection="normal"):
+        """Traces every seed in every direction: path i is seed i // d in direction i % d
+        (d directions per seed), the order and numbering of `geotrace trace`.
+
+        seeds: vertex ids (an int array or one int), seed strings ("v:3", "f:F:B0,B1,B2",
+        "e:V0,V1:T", "p:X,Y,Z") or (k, 3) points (their closest mesh points).
+        Exactly one of directions ((d, 3) vectors, projected into the tangent plane at each
+        seed), n_directions (d evenly spaced angles) or angles (degrees from the reference
+        direction). step: "0.0625h" (a multiple of the mean edge length h), an absolute length,
+        or "auto" (error-controlled, with tolerance, default "0.0001h"). method: "png1" or
+        "straightest". threads: 0 for all cores; the result is the same for any count.
+        Returns Paths. Ctrl-C stops a long batch with KeyboardInterrupt.
+        """
+        return Paths(self._core.trace(seeds, float(length), directions, n_directions, angles,
+                                      step, tolerance, adaptive, method, projection, int(threads)))
+
+    def expmap(self, seed, radius, n_directions=60, step=_DEFAULT_STEP, method="png1",
+               tolerance=None):
+        """The exponential map at one seed (a vertex id, a seed string or a 3D point): an
+        (n_vertices, 2) float array of geodesic polar coordinates rho (cos theta, sin theta),
+        NaN for vertices outside the disc of `radius` or where rays cross (docs/mathematics.md §7).
+        """
+        return self._core.expmap(seed, float(radius), int(n_directions), step, tolerance, method)
+
+    def eval(self, faces, bary):
+        """The smooth surface at face points: faces (k,) ids, bary (k, 3) barycentrics in each
+        face's corner order. Returns (points, normals), both (k, 3)."""
+        return self._core.eval(faces, bary)
+
+    def __repr__(self):
+        return "geotrace.Model(%r, %d vertices, %d faces)" % (self._core.path, self.vertex_count, self.face_count)

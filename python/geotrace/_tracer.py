@@ -1,0 +1,38 @@
+"""geotrace.GeodesicTracer: potpourri3d's tracing interface on geotrace's tracers."""
+import operator
+
+from ._geotrace import InputError
+from ._model import Model
+
+
+def _index(value, name):
+    try:
+        return operator.index(value)
+    except TypeError:
+        raise InputError("%s must be an integer id, got %r" % (name, value)) from None
+
+
+class GeodesicTracer:
+    """A drop-in for potpourri3d.GeodesicTracer: the same constructor and calls, png1 geodesics
+    on the smooth surface by default (method="straightest" for the flat mesh's straightest
+    geodesics, which is what potpourri3d traces).
+
+    As in potpourri3d, direction_xyz is projected into the tangent plane at the start (here
+    M-hat's) and the norm of that projection is the length traced; a trace stops at the
+    boundary; the result is an (N, 3) float64 array of positions on the mesh, the start first.
+    max_iterations cuts the path after that many edge crossings (png1) or faces (straightest).
+    step is png1's step (default h/16). Unlike potpourri3d, F may be non-manifold only with
+    split_nonmanifold=True, may be non-orientable, and bad input raises ValueError.
+    """
+
+    def __init__(self, V, F, method="png1", step="0.0625h", **model_options):
+        self.model = Model(V, F, **model_options)
+        self.method, self.step = method, step
+
+    def trace_geodesic_from_vertex(self, start_vert, direction_xyz, max_iterations=None):
+        return self.model._core.trace_from_vertex(_index(start_vert, "start_vert"), direction_xyz, max_iterations,
+                                                  self.method, self.step)
+
+    def trace_geodesic_from_face(self, start_face, bary_coords, direction_xyz, max_iterations=None):
+        return self.model._core.trace_from_face(_index(start_face, "start_face"), bary_coords, direction_xyz,
+                                                max_iterations, self.method, self.step)

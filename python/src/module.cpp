@@ -1,0 +1,280 @@
+// geotrace._geotrace: the C++ half of the Python module. The package's Python files
+// (python/geotrace/) wrap it in the documented API; docs/python.md describes both.
+//
+// Every call that traces, builds or maps releases the GIL while it works, so that Python threads
+// run alongside it. Library errors become geotrace.InputError and geotrace.TopologyError, both
+// subclasses of ValueError.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <optional>
+
+#include "convert.h"
+#include "geotrace/engine/expmap.h"
+#include "geotrace/engine/trace.h"
+#include "geotrace/formats/info.h"
+#include "geotrace/geotrace.h"
+#include "geotrace/version.h"
+#include "paths.h"
+
+namespace geotrace::python {
+
+namespace {
+
+using ModelPtr = std::shared_ptr<const Model>;
+
+struct LoadArguments {
+  std::string normals, surface, edge_plane;
+  bool normalize, split_nonmanifold;
+  LoadOptions options() const { return load_options(normals, normalize, split_nonmanifold, surface, edge_plane); }
+};
+
+// Runs `build` without the GIL, its load errors worded with the keyword arguments.
+template <class F>
+ModelPtr built(F&& build) {
+  try {
+    py::gil_scoped_release free;
+    return std::make_shared<const Model>(build());
+  } catch (const TopologyError& e) {
+    throw TopologyError(with_keywords(e.what()));
+  } catch (const InputError& e) {
+    throw InputError(with_keywords(e.what()));
+  }
+}
+
+ModelPtr load(const std::string& path, const LoadArguments& a) {
+  const LoadOptions options = a.options();
+  return built([&] { return load_model(path, options); });
+}
+
+ModelPtr from_arrays(const py::handle& V, const py::handle& F, const py::handle& N, const LoadArguments& a) {
+  const LoadOptions options = a.options();
+  const Rows positions = float_rows(V, "V");
+  const Triangles faces = triangles(F, std::size_t(positions.shape(0)));
+  std::optional<Rows> normals;
+  if (!N.is_none()) {
+    normals = float_rows(N, "N");
+    if (normals->shape(0) != positions.shape(0))
+      throw InputError("N: " + std::to_string(normals->shape(0)) + " normals for " +
+                       std::to_string(positions.shape(0)) + " vertices");
+  }
+  const std::span<const Vec3> n = normals ? as_vec3(*normals) : std::span<const Vec3>{};
+  return built([&] { return model_from_arrays(as_vec3(positions), faces.view, n, options); });
+}
+
+Method method_argument(const std::string& name) {
+  const std::optional<Method> m = parse_enum<Method>(name);
+  if (!m) throw InputError("method '" + name + "': expected png1 or straightest");
+  return *m;
+}
+
+TraceOptions trace_options(const py::handle& step, const py::handle& tolerance, bool adaptive,
+                           const std::string& projection) {
+  TraceOptions options;
+  set_step(options, step, tolerance);
+  options.adaptive = adaptive;
+  const std::optional<Projection> p = parse_enum<Projection>(projection);
+  if (!p) throw InputError("projection '" + projection + "': expected normal or parametric");
+  options.projection = *p;
+  return options;
+}
+
+std::vector<SurfacePoint> resolved(const Model& model, const std::vector<Seed>& seeds) {
+  std::vector<SurfacePoint> starts;
+  starts.reserve(seeds.size());
+  for (const Seed& s : seeds) starts.push_back(resolve_seed(model, s));
+  return starts;
+}
+
+py::dict trace(const ModelPtr& model, const py::handle& seed_arg, double length, const py::handle& vectors,
+               const py::handle& count, const py::handle& angles, const py::handle& step, const py::handle& tolerance,
+               bool adaptive, const std::string& method, const std::string& projection, int threads) {
+  const std::vector<Seed> seeds = python::seeds(seed_arg);
+  DirectionSet set = directions(vectors, count, angles);
+  if (threads < 0) throw InputError("threads must be 0 (all cores) or positive, got " + std::to_string(threads));
+  BatchOptions options{.method = method_argument(method), .trace = trace_options(step, tolerance, adaptive, projection),
+                       .threads = threads};
+  options.trace.length = length;
+  check_trace_options(*model, options.method, options.trace);
+  const JobGrid jobs(*model, resolved(*model, seeds), std::move(set));
+  if (const std::optional<NormalDirection> parallel = jobs.normal_direction())
+    throw InputError("seed '" + seeds[parallel->seed].text + "': directions[" + std::to_string(parallel->vector) +
+                     "] is parallel to the surface normal there");
+  py::dict arrays = trace_to_arrays(*model, jobs, options);
+  const double h = model->mean_edge_length();
+  const bool automatic = options.method == Method::png1 && options.trace.control == StepControl::automatic;
+  arrays["mesh"] = model->path();
+  arrays["method"] = to_string(options.method);
+  arrays["length"] = length;
+  arrays["step"] = automatic ? py::object(py::str("auto")) : py::object(py::float_(options.trace.step.length(h)));
+  arrays["tolerance"] = automatic ? py::object(py::float_(options.trace.tolerance.length(h))) : py::object(py::none());
+  return arrays;
+}
+
+// One seed: a vertex id, a seed string or a point.
+SurfacePoint one_seed(const Model& model, const py::handle& seed) {
+  const std::vector<Seed> s = seeds(seed);
+  if (s.size() != 1) throw InputError("seed: expected one seed, got " + std::to_string(s.size()));
+  return resolve_seed(model, s[0]);
+}
+
+py::array expmap(const ModelPtr& model, const py::handle& seed, double radius, int n_directions, const py::handle& step,
+                 const py::handle& tolerance, const std::string& method) {
+  ExpMapOptions options{.radius = radius, .directions = n_directions, .method = method_argument(method),
+                        .trace = trace_options(step, tolerance, false, "normal")};
+  const SurfacePoint start = one_seed(*model, seed);
+  ExpMap map;
+  {
+    py::gil_scoped_release free;
+    map = compute_expmap(*model, start, options);
+  }
+  py::array_t<double> uv({py::ssize_t(map.uv.size()), py::ssize_t(2)});
+  auto w = uv.mutable_unchecked<2>();
+  for (std::size_t v = 0; v < map.uv.size(); ++v)
+    for (int k = 0; k < 2; ++k)
+      w(py::ssize_t(v), k) = map.uv[v] ? (*map.uv[v])[std::size_t(k)] : std::numeric_limits<double>::quiet_NaN();
+  return uv;
+}
+
+py::tuple evaluate(const ModelPtr& model, const py::handle& faces, const py::handle& bary) {
+  const std::vector<std::int64_t> f = integer_ids(faces, "faces");
+  const Rows b = float_rows(bary, "bary", true);
+  if (std::size_t(b.shape(0)) != f.size())
+    throw InputError("faces and bary: " + std::to_string(f.size()) + " faces but " + std::to_string(b.shape(0)) +
+                     " barycentric rows");
+  py::array_t<double> points({py::ssize_t(f.size()), py::ssize_t(3)}), normals({py::ssize_t(f.size()), py::ssize_t(3)});
+  auto p = points.mutable_unchecked<2>();
+  auto n = normals.mutable_unchecked<2>();
+  const std::span<const Vec3> rows = as_vec3(b);
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    SurfacePoint at;
+    try {
+      if (f[i] < 0 || f[i] > std::numeric_limits<std::uint32_t>::max())
+        throw InputError("face " + std::to_string(f[i]) + " out of range");
+      at = face_point(*model, std::uint32_t(f[i]), {rows[i].x, rows[i].y, rows[i].z});
+    } catch (const InputError& e) {
+      throw InputError("faces[" + std::to_string(i) + "]: " + e.what());
+    }
+    const SurfaceSample s = model->surface().eval(at);
+    for (int k = 0; k < 3; ++k) {
+      p(py::ssize_t(i), k) = s.position[k];
+      n(py::ssize_t(i), k) = s.normal[k];
+    }
+  }
+  return py::make_tuple(points, normals);
+}
+
+// potpourri3d's tracing convention (python/geotrace/_tracer.py): the length is the norm of the
+// direction's tangent part at the start; the path is the polyline on M, cut after
+// `max_iterations` edge crossings (png1) or faces (straightest: its step guard).
+py::array trace_polyline(const ModelPtr& model, const SurfacePoint& start, const py::handle& direction_arg,
+                         const py::handle& max_iterations, const std::string& method, const py::handle& step) {
+  const Vec3 direction = as_vec3(float_rows(direction_arg, "direction_xyz", true))[0];
+  TraceOptions options = trace_options(step, py::none(), false, "normal");
+  const Method m = method_argument(method);
+  check_surface_point(model->mesh(), start);
+  const Vec3 normal = model->surface().eval(start).normal;
+  const Vec3 tangent = direction - dot(direction, normal) * normal;
+  options.length = norm(tangent);
+  if (!std::isfinite(options.length) || !(options.length > 1e-12 * norm(direction)))
+    throw InputError("direction_xyz: zero, not finite or normal to the surface at the start");
+  std::optional<std::size_t> cut;
+  if (!max_iterations.is_none()) {
+    const long long k = max_iterations.cast<long long>();
+    if (k < 1) throw InputError("max_iterations must be positive, got " + std::to_string(k));
+    cut = std::size_t(k);
+    if (m == Method::straightest) options.max_steps = std::size_t(k);
+  }
+  GeodesicPath path;
+  {
+    py::gil_scoped_release free;
+    path = geotrace::trace(*model, m, start, direction, options);
+  }
+  std::size_t end = path.points.size(), crossed = 0;
+  if (cut && m == Method::png1)
+    for (std::size_t i = 0; i < path.points.size(); ++i)
+      if (path.points[i].crossing && ++crossed == *cut) {
+        end = i + 1;
+        break;
+      }
+  py::array_t<double> xyz({py::ssize_t(end), py::ssize_t(3)});
+  auto w = xyz.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < end; ++i)
+    for (int k = 0; k < 3; ++k) w(py::ssize_t(i), k) = path.points[i].xyz[k];
+  return xyz;
+}
+
+void bind_model(py::module_& m) {
+  using namespace pybind11::literals;
+  py::class_<Model, std::shared_ptr<Model>>(m, "_Model")
+      .def_static(
+          "load",
+          [](const std::string& path, const std::string& normals, bool normalize, bool split_nonmanifold,
+             const std::string& surface, const std::string& edge_plane) {
+            return std::const_pointer_cast<Model>(load(path, {normals, surface, edge_plane, normalize, split_nonmanifold}));
+          },
+          "path"_a, "normals"_a, "normalize"_a, "split_nonmanifold"_a, "surface"_a, "edge_plane"_a)
+      .def_static(
+          "from_arrays",
+          [](const py::object& V, const py::object& F, const py::object& N, const std::string& normals, bool normalize,
+             bool split_nonmanifold, const std::string& surface, const std::string& edge_plane) {
+            return std::const_pointer_cast<Model>(
+                from_arrays(V, F, N, {normals, surface, edge_plane, normalize, split_nonmanifold}));
+          },
+          "V"_a, "F"_a, "N"_a, "normals"_a, "normalize"_a, "split_nonmanifold"_a, "surface"_a, "edge_plane"_a)
+      .def("info_json", [](const Model& model) { return info_json(model); })
+      .def_property_readonly("vertex_count", [](const Model& model) { return model.mesh().vertex_count(); })
+      .def_property_readonly("face_count", [](const Model& model) { return model.mesh().face_count(); })
+      .def_property_readonly("mean_edge_length", &Model::mean_edge_length)
+      .def_property_readonly("path", &Model::path)
+      .def("trace", &trace, "seeds"_a, "length"_a, "directions"_a, "n_directions"_a, "angles"_a, "step"_a,
+           "tolerance"_a, "adaptive"_a, "method"_a, "projection"_a, "threads"_a)
+      .def("expmap", &expmap, "seed"_a, "radius"_a, "n_directions"_a, "step"_a, "tolerance"_a, "method"_a)
+      .def("eval", &evaluate, "faces"_a, "bary"_a)
+      .def(
+          "trace_from_vertex",
+          [](const ModelPtr& model, std::int64_t v, const py::object& direction, const py::object& max_iterations,
+             const std::string& method, const py::object& step) {
+            const SurfacePoint start = resolve_seed(*model, Seed{.kind = Seed::Kind::vertex, .text = "v:" + std::to_string(v), .ids = {v, 0}});
+            return trace_polyline(model, start, direction, max_iterations, method, step);
+          },
+          "start_vert"_a, "direction_xyz"_a, "max_iterations"_a, "method"_a, "step"_a)
+      .def(
+          "trace_from_face",
+          [](const ModelPtr& model, std::int64_t f, const py::object& bary, const py::object& direction,
+             const py::object& max_iterations, const std::string& method, const py::object& step) {
+            const Vec3 b = as_vec3(float_rows(bary, "bary_coords", true))[0];
+            if (f < 0 || f > std::numeric_limits<std::uint32_t>::max())
+              throw InputError("start_face " + std::to_string(f) + " out of range (the mesh has " +
+                               std::to_string(model->mesh().face_count()) + " faces)");
+            const SurfacePoint start = face_point(*model, std::uint32_t(f), {b.x, b.y, b.z});
+            return trace_polyline(model, start, direction, max_iterations, method, step);
+          },
+          "start_face"_a, "bary_coords"_a, "direction_xyz"_a, "max_iterations"_a, "method"_a, "step"_a);
+}
+
+}  // namespace
+
+}  // namespace geotrace::python
+
+PYBIND11_MODULE(_geotrace, m) {
+  namespace py = pybind11;
+  m.doc() = "geotrace's C++ core; import geotrace for the documented API";
+  m.attr("__version__") = GEOTRACE_VERSION_STRING;
+  static py::exception<geotrace::InputError> input_error(m, "InputError", PyExc_ValueError);
+  static py::exception<geotrace::TopologyError> topology_error(m, "TopologyError", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const geotrace::TopologyError& e) {
+      topology_error(e.what());
+    } catch (const geotrace::Error& e) {
+      input_error(e.what());
+    }
+  });
+  geotrace::python::bind_model(m);
+}
