@@ -65,9 +65,6 @@ endif()
 if(GEOTRACE_BUILD_CLI)
   add_subdirectory(cli)      # the geotrace program
 endif()
-if(GEOTRACE_PYTHON)
-  add_subdirectory(python)   # import geotrace: the library from Python, numpy in and out
-endif()
 if(GEOTRACE_BUILD_TESTS OR GEOTRACE_BUILD_BENCH OR GEOTRACE_FUZZ)
   add_subdirectory(testing)  # ground truth shared by tests and benchmarks
 endif()
@@ -81,6 +78,9 @@ if(GEOTRACE_BUILD_BENCH)
 endif()
 if(GEOTRACE_FUZZ)
   add_subdirectory(tests/fuzz)
+endif()
+if(GEOTRACE_PYTHON)
+  add_subdirectory(python)   # import geotrace: the library from Python, numpy in and out (and its pytest suite)
 endif()
 
 include(cmake/install.cmake)

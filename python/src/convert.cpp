@@ -131,6 +131,7 @@ std::vector<Seed> seeds(const py::handle& object) {
   std::vector<Seed> out;
   if (py::isinstance<py::str>(object)) return string_seeds(object);
   const py::array any = any_array(object, "seeds");
+  if (any.size() == 0) throw InputError("seeds: no seeds given");
   const char kind = kind_of(any);
   if (kind == 'U' || kind == 'S' || kind == 'O') {
     out = string_seeds(object);

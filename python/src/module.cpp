@@ -267,6 +267,8 @@ PYBIND11_MODULE(_geotrace, m) {
   m.attr("__version__") = GEOTRACE_VERSION_STRING;
   static py::exception<geotrace::InputError> input_error(m, "InputError", PyExc_ValueError);
   static py::exception<geotrace::TopologyError> topology_error(m, "TopologyError", PyExc_ValueError);
+  input_error.attr("__module__") = "geotrace";
+  topology_error.attr("__module__") = "geotrace";
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
