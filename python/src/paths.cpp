@@ -3,7 +3,12 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <sys/mman.h>
+
 #include <algorithm>
+#include <cstring>
+#include <cstdlib>
+#include <new>
 #include <chrono>
 #include <cstdint>
 #include <string>
@@ -20,25 +25,125 @@ namespace {
 constexpr double kSlabSeconds = 0.2;
 constexpr std::size_t kFirstSlab = 64, kMaxSlab = std::size_t(1) << 20;
 
+// Memory for a column: malloc'd while small, then an anonymous mapping that grows by mremap
+// (pages move, nothing is copied) and asks for transparent huge pages, so that the batch's points
+// are faulted in 2 MB at a time instead of 4 KB. On the sphere workload (170 MB of point columns)
+// a std::vector's copy-on-growth and 4 KB page faults took a fifth of the batch's CPU time (perf:
+// memmove 10%, page faults 11%, the faults costly under this VM's paravirtualised MMU).
+class Block {
+ public:
+  static constexpr std::size_t mapped_from = std::size_t(4) << 20;  // below: malloc, cheap for small batches
+
+  Block() = default;
+  Block(const Block&) = delete;
+  Block& operator=(const Block&) = delete;
+  ~Block() { release(data_, bytes_); }
+
+  void* data() const noexcept { return data_; }
+  // At least `bytes` of room, the contents kept.
+  void reserve(std::size_t bytes) {
+    if (bytes <= bytes_) return;
+    const std::size_t want = std::max({bytes, 2 * bytes_, std::size_t(4096)});
+    if (want < mapped_from) {
+      void* p = std::realloc(data_, want);
+      if (!p) throw std::bad_alloc();
+      data_ = p;
+    } else {
+      const std::size_t size = (want + huge - 1) / huge * huge;
+      void* p = bytes_ >= mapped_from ? ::mremap(data_, bytes_, size, MREMAP_MAYMOVE)
+                                      : ::mmap(nullptr, size, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+      if (p == MAP_FAILED) throw std::bad_alloc();
+      ::madvise(p, size, MADV_HUGEPAGE);  // a hint: without THP the pages are simply 4 KB
+      if (bytes_ < mapped_from && data_) {
+        std::memcpy(p, data_, bytes_);
+        std::free(data_);
+      }
+      data_ = p;
+      return void(bytes_ = size);
+    }
+    bytes_ = want;
+  }
+  // Gives the memory to a numpy array of `shape`, which frees it; the block is left empty.
+  py::array hand_over(const py::dtype& dtype, std::vector<py::ssize_t> shape) {
+    struct Owned {
+      void* data;
+      std::size_t bytes;
+    };
+    if (!data_) reserve(1);
+    auto* owned = new Owned{data_, bytes_};
+    data_ = nullptr;
+    bytes_ = 0;
+    py::capsule owner(owned, [](void* p) {
+      const auto* o = static_cast<Owned*>(p);
+      release(o->data, o->bytes);
+      delete o;
+    });
+    return py::array(dtype, std::move(shape), owned->data, owner);
+  }
+
+ private:
+  static constexpr std::size_t huge = std::size_t(2) << 20;
+  static void release(void* data, std::size_t bytes) noexcept {
+    if (bytes >= mapped_from) ::munmap(data, bytes);
+    else std::free(data);
+  }
+  void* data_ = nullptr;
+  std::size_t bytes_ = 0;
+};
+
+// A column of values of type T in a Block.
+template <class T>
+class Column {
+ public:
+  T* extend(std::size_t n) {  // room for n more values, returned for writing
+    block_.reserve((size_ + n) * sizeof(T));
+    T* at = static_cast<T*>(block_.data()) + size_;
+    size_ += n;
+    return at;
+  }
+  void push_back(const T& v) { *extend(1) = v; }
+  std::size_t size() const noexcept { return size_; }
+  // The values as a numpy array of `shape` that owns them; the column is left empty.
+  py::array release(std::vector<py::ssize_t> shape, const py::dtype& dtype = py::dtype::of<T>()) {
+    size_ = 0;
+    return block_.hand_over(dtype, std::move(shape));
+  }
+
+ private:
+  Block block_;
+  std::size_t size_ = 0;
+};
+
 // The columns, filled in job order by the batch's serial stage.
 struct Columns {
-  std::vector<double> points, surface_points, bary, direction_xyz, length_mesh, length_surface;
-  std::vector<std::int64_t> faces, offsets{0}, seed, direction, steps, fallback_steps;
-  std::vector<std::uint8_t> crossing, termination;
+  Column<double> points, surface_points, bary, direction_xyz, length_mesh, length_surface;
+  Column<std::int64_t> faces, offsets, seed, direction, steps, fallback_steps;
+  Column<bool> crossing;
+  Column<std::uint8_t> termination;
   std::vector<std::string> message;
 
+  Columns() { offsets.push_back(0); }
+
   void add(const BatchJob& job, const GeodesicPath& path) {
-    for (const PathPoint& q : path.points) {
-      points.insert(points.end(), {q.xyz.x, q.xyz.y, q.xyz.z});
-      surface_points.insert(surface_points.end(), {q.surface_xyz.x, q.surface_xyz.y, q.surface_xyz.z});
-      bary.insert(bary.end(), q.point.bary.begin(), q.point.bary.end());
-      faces.push_back(std::int64_t(q.point.face.idx()));
-      crossing.push_back(q.crossing ? 1 : 0);
+    const std::size_t n = path.points.size();
+    double *xyz = points.extend(3 * n), *surface = surface_points.extend(3 * n), *b = bary.extend(3 * n);
+    std::int64_t* face = faces.extend(n);
+    bool* cross = crossing.extend(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const PathPoint& q = path.points[i];
+      for (std::size_t k = 0; k < 3; ++k) {
+        xyz[3 * i + k] = q.xyz[int(k)];
+        surface[3 * i + k] = q.surface_xyz[int(k)];
+        b[3 * i + k] = q.point.bary[k];
+      }
+      face[i] = std::int64_t(q.point.face.idx());
+      cross[i] = q.crossing;
     }
     offsets.push_back(std::int64_t(faces.size()));
     seed.push_back(std::int64_t(job.seed));
     direction.push_back(std::int64_t(job.direction_index));
-    direction_xyz.insert(direction_xyz.end(), {job.direction.x, job.direction.y, job.direction.z});
+    double* d = direction_xyz.extend(3);
+    d[0] = job.direction.x, d[1] = job.direction.y, d[2] = job.direction.z;
     termination.push_back(std::uint8_t(path.termination));
     length_mesh.push_back(path.length_mesh);
     length_surface.push_back(path.length_surface);
@@ -48,31 +153,23 @@ struct Columns {
   }
 };
 
-// `values` moved into a numpy array of `shape` that owns them (no copy).
-template <class T>
-py::array owned(std::vector<T>&& values, std::vector<py::ssize_t> shape, const py::dtype& dtype = py::dtype::of<T>()) {
-  auto* heap = new std::vector<T>(std::move(values));
-  py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<T>*>(p); });
-  return py::array(dtype, std::move(shape), heap->data(), owner);
-}
-
-py::dict arrays_of(Columns&& c) {
+py::dict arrays_of(Columns& c) {
   const auto points = py::ssize_t(c.faces.size()), paths = py::ssize_t(c.seed.size());
   py::dict d;
-  d["points"] = owned(std::move(c.points), {points, 3});
-  d["surface_points"] = owned(std::move(c.surface_points), {points, 3});
-  d["faces"] = owned(std::move(c.faces), {points});
-  d["bary"] = owned(std::move(c.bary), {points, 3});
-  d["crossing"] = owned(std::move(c.crossing), {points}, py::dtype("bool"));
-  d["offsets"] = owned(std::move(c.offsets), {paths + 1});
-  d["seed"] = owned(std::move(c.seed), {paths});
-  d["direction"] = owned(std::move(c.direction), {paths});
-  d["direction_xyz"] = owned(std::move(c.direction_xyz), {paths, 3});
-  d["termination_code"] = owned(std::move(c.termination), {paths});
-  d["length_mesh"] = owned(std::move(c.length_mesh), {paths});
-  d["length_surface"] = owned(std::move(c.length_surface), {paths});
-  d["steps"] = owned(std::move(c.steps), {paths});
-  d["fallback_steps"] = owned(std::move(c.fallback_steps), {paths});
+  d["points"] = c.points.release({points, 3});
+  d["surface_points"] = c.surface_points.release({points, 3});
+  d["faces"] = c.faces.release({points});
+  d["bary"] = c.bary.release({points, 3});
+  d["crossing"] = c.crossing.release({points}, py::dtype("bool"));
+  d["offsets"] = c.offsets.release({paths + 1});
+  d["seed"] = c.seed.release({paths});
+  d["direction"] = c.direction.release({paths});
+  d["direction_xyz"] = c.direction_xyz.release({paths, 3});
+  d["termination_code"] = c.termination.release({paths});
+  d["length_mesh"] = c.length_mesh.release({paths});
+  d["length_surface"] = c.length_surface.release({paths});
+  d["steps"] = c.steps.release({paths});
+  d["fallback_steps"] = c.fallback_steps.release({paths});
   d["message"] = py::cast(c.message);
   std::vector<std::string> names;
   for (const auto& e : EnumTable<Termination>::entries) {
@@ -107,7 +204,7 @@ py::dict trace_to_arrays(const Model& model, const JobGrid& jobs, const BatchOpt
     first += count;
     slab = next_slab(slab, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
-  return arrays_of(std::move(columns));
+  return arrays_of(columns);
 }
 
 }  // namespace geotrace::python
