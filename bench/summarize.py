@@ -384,6 +384,16 @@ def other_benchmarks(results):
                 r["format"], js(round(r["bytes_per_path"])), fixed(r["time_s_1_thread"], 2), fixed(r["time_s_2_threads"], 2),
                 num(r["speedup_2_threads"]), fixed(r["format_s_1_thread"], 2), fixed(r["serial_write_s_1_thread"], 2),
                 "yes" if r["same_bytes_on_1_and_2_threads"] else "NO")
+    if os.path.exists(os.path.join(results, "python.json")):
+        b = read(results, "python.json")
+        s += ("\n## bench_python.py (python.json)\n\n%s; best of %s, load average %s.\n\n| call | method | step | threads "
+              "| paths/s | s | batch / loop | 2 threads / 1 |\n|---|---|---|---|---|---|---|---|\n"
+              % (b["benchmark"], js(b["best_of"]), num(b["load_average"])))
+        for r in b["rows"]:
+            s += "| %s | %s | %s | %s | %s | %s | %s | %s |\n" % (
+                r["api"], r["method"], r["step"], js(r["threads"]), js(round(r["paths_per_s"])), fixed(r["time_s"], 3),
+                num(r["batch_over_loop"]) if "batch_over_loop" in r else "",
+                num(r["speedup_2_threads"]) if "speedup_2_threads" in r else "")
     return s
 
 
