@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <mutex>
+#include <span>
+#include <type_traits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -30,6 +32,9 @@ const char* error_name(RTCError code) {
 }
 
 using Triangle = std::array<std::uint32_t, 3>;
+using Corners = std::array<Vertex, 3>;
+// Embree reads the corners as its index buffer: three 32-bit indices per triangle, 12 bytes apart.
+static_assert(sizeof(Corners) == sizeof(Triangle) && std::is_standard_layout_v<Corners>);
 
 constexpr std::uint32_t kNoFace = RTC_INVALID_GEOMETRY_ID;
 
@@ -82,15 +87,15 @@ using GeometryPtr = std::unique_ptr<RTCGeometryTy, GeometryRelease>;
 // The exact double mesh that the float BVH indexes. Embree sees it translated by -centre, so
 // float rounding scales with the mesh's size rather than with its distance from the origin.
 struct Mesh {
-  std::vector<Vec3> positions;
-  std::vector<Triangle> triangles;  // shared with Embree as its index buffer
+  std::span<const Vec3> positions;
+  std::span<const Corners> triangles;  // shared with Embree as its index buffer
   Vec3 centre;                      // of the bounding box
   double extent = 0.0;              // largest |coordinate - centre|
   double magnitude = 0.0;           // largest |coordinate|: scales double rounding
 
   std::array<Vec3, 3> corners(std::uint32_t face) const {
-    const Triangle& t = triangles[face];
-    return {positions[t[0]], positions[t[1]], positions[t[2]]};
+    const Corners& t = triangles[face];
+    return {positions[t[0].idx()], positions[t[1].idx()], positions[t[2].idx()]};
   }
   // Absolute float slack for a query at p reaching out to distance d.
   double float_slack(const Vec3& p, double d) const {
@@ -287,76 +292,114 @@ void EmbreeDevice::check(std::string_view operation) const {
 
 struct TriangleScene::Impl {
   EmbreeDevice device;
+  std::vector<Vec3> own_positions;     // the copies `mesh` views, unless the caller keeps the arrays
+  std::vector<Corners> own_triangles;
   Mesh mesh;
   std::vector<float> vertices;  // centred x, y, z per vertex, plus the padding for 16-byte loads
   ScenePtr scene;
 };
 
-TriangleScene::TriangleScene(std::span<const Vec3> positions, std::span<const Triangle> triangles)
-    : TriangleScene(Keep{}, positions, std::vector<Triangle>(triangles.begin(), triangles.end())) {}
+namespace {
 
-TriangleScene TriangleScene::keeping(std::span<const Vec3> positions, std::vector<Triangle>&& triangles) {
-  return TriangleScene(Keep{}, positions, std::move(triangles));
-}
-
-TriangleScene::TriangleScene(Keep, std::span<const Vec3> positions, std::vector<Triangle>&& triangles) {
-  auto impl = std::make_unique<Impl>();
-  Mesh& mesh = impl->mesh;
+// Rejects what Embree cannot index or represent: too many triangles, corners out of range,
+// non-finite or huge vertices.
+void check_input(std::span<const Vec3> positions, std::span<const Corners> triangles) {
   if (triangles.size() >= kNoFace)
     throw InputError("TriangleScene: " + std::to_string(triangles.size()) +
                      " triangles exceed Embree's 32-bit primitive ids");
   for (std::size_t t = 0; t < triangles.size(); ++t)
-    for (const std::uint32_t v : triangles[t])
-      if (v >= positions.size())
+    for (const Vertex v : triangles[t])
+      if (v.idx() >= positions.size())
         throw InputError("TriangleScene: triangle " + std::to_string(t) + " uses vertex " +
-                         std::to_string(v) + " of " + std::to_string(positions.size()));
-  Vec3 lo = positions.empty() ? Vec3{} : positions[0], hi = lo;
+                         std::to_string(v.idx()) + " of " + std::to_string(positions.size()));
   for (std::size_t v = 0; v < positions.size(); ++v) {
-    const Vec3& p = positions[v];
-    if (!is_finite(p))
+    if (!is_finite(positions[v]))
       throw InputError("TriangleScene: vertex " + std::to_string(v) + " is not finite");
-    if (max_abs(p) > kMaxCoordinate)
+    if (max_abs(positions[v]) > kMaxCoordinate)
       throw InputError("TriangleScene: vertex " + std::to_string(v) +
                        " has a coordinate beyond Embree's range (1e18)");
+  }
+}
+
+// The mesh's frame (bounding-box centre, extent, magnitude) and Embree's centred float copy of
+// its vertices.
+void place_vertices(Mesh& mesh, std::vector<float>& vertices) {
+  const std::span<const Vec3> positions = mesh.positions;
+  Vec3 lo = positions.empty() ? Vec3{} : positions[0], hi = lo;
+  for (const Vec3& p : positions) {
     lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
     hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
     mesh.magnitude = std::max(mesh.magnitude, max_abs(p));
   }
-  mesh.positions.assign(positions.begin(), positions.end());
-  mesh.triangles = std::move(triangles);
   mesh.centre = 0.5 * (lo + hi);
-  impl->vertices.reserve(3 * positions.size() + 1);
+  vertices.reserve(3 * positions.size() + 1);
   for (const Vec3& p : positions) {
     const Vec3 local = p - mesh.centre;
     mesh.extent = std::max(mesh.extent, max_abs(local));
-    for (const double x : {local.x, local.y, local.z})
-      impl->vertices.push_back(static_cast<float>(x));
+    for (const double x : {local.x, local.y, local.z}) vertices.push_back(static_cast<float>(x));
   }
-  impl->vertices.push_back(0.0f);
+  vertices.push_back(0.0f);
+}
 
-  if (!mesh.triangles.empty()) {
-    const RTCDevice device = impl->device.handle();
-    impl->scene.reset(rtcNewScene(device));
-    RTCScene scene = impl->scene.get();
-    rtcSetSceneFlags(scene, mesh.triangles.size() >= kCompactSceneTriangles
-                                ? RTCSceneFlags(RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_COMPACT)
-                                : RTC_SCENE_FLAG_ROBUST);
-    // HIGH (spatial splits) measured no faster for closest points or rays on the bunny and
-    // nefertiti, and would hand the same triangle to the point-query callback more than once.
-    rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
-    const GeometryPtr geometry(rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE));
-    rtcSetSharedGeometryBuffer(geometry.get(), RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                               impl->vertices.data(), 0, 3 * sizeof(float), positions.size());
-    rtcSetSharedGeometryBuffer(geometry.get(), RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                               mesh.triangles.data(), 0, sizeof(Triangle), mesh.triangles.size());
-    rtcCommitGeometry(geometry.get());
-    rtcAttachGeometryByID(scene, geometry.get(), 0);
-    impl->device.check("building the triangle geometry");
-    rtcCommitScene(scene);
-    impl->device.check("committing the triangle scene");
-  }
+// Embree's BVH over the mesh (not empty), reading `vertices` and the mesh's corners in place.
+ScenePtr build_bvh(const EmbreeDevice& device, const Mesh& mesh, const std::vector<float>& vertices);
+
+}  // namespace
+
+TriangleScene::TriangleScene(std::span<const Vec3> positions, std::span<const Triangle> triangles)
+    : TriangleScene(copied(positions, triangles)) {}
+
+std::unique_ptr<TriangleScene::Impl> TriangleScene::copied(std::span<const Vec3> positions,
+                                                           std::span<const Triangle> triangles) {
+  auto impl = std::make_unique<Impl>();
+  impl->own_positions.assign(positions.begin(), positions.end());
+  impl->own_triangles.reserve(triangles.size());
+  for (const Triangle& t : triangles) impl->own_triangles.push_back({Vertex(t[0]), Vertex(t[1]), Vertex(t[2])});
+  impl->mesh.positions = impl->own_positions;
+  impl->mesh.triangles = impl->own_triangles;
+  return impl;
+}
+
+TriangleScene TriangleScene::viewing(std::span<const Vec3> positions, std::span<const Corners> triangles) {
+  auto impl = std::make_unique<Impl>();
+  impl->mesh.positions = positions;
+  impl->mesh.triangles = triangles;
+  return TriangleScene(std::move(impl));
+}
+
+TriangleScene::TriangleScene(std::unique_ptr<Impl> impl) {
+  check_input(impl->mesh.positions, impl->mesh.triangles);
+  place_vertices(impl->mesh, impl->vertices);
+  if (!impl->mesh.triangles.empty()) impl->scene = build_bvh(impl->device, impl->mesh, impl->vertices);
   impl_ = std::move(impl);
 }
+
+namespace {
+
+ScenePtr build_bvh(const EmbreeDevice& embree, const Mesh& mesh, const std::vector<float>& vertices) {
+  const RTCDevice device = embree.handle();
+  ScenePtr owned(rtcNewScene(device));
+  RTCScene scene = owned.get();
+  rtcSetSceneFlags(scene, mesh.triangles.size() >= kCompactSceneTriangles
+                              ? RTCSceneFlags(RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_COMPACT)
+                              : RTC_SCENE_FLAG_ROBUST);
+  // HIGH (spatial splits) measured no faster for closest points or rays on the bunny and
+  // nefertiti, and would hand the same triangle to the point-query callback more than once.
+  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
+  const GeometryPtr geometry(rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE));
+  rtcSetSharedGeometryBuffer(geometry.get(), RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                             vertices.data(), 0, 3 * sizeof(float), mesh.positions.size());
+  rtcSetSharedGeometryBuffer(geometry.get(), RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                             mesh.triangles.data(), 0, sizeof(Corners), mesh.triangles.size());
+  rtcCommitGeometry(geometry.get());
+  rtcAttachGeometryByID(scene, geometry.get(), 0);
+  embree.check("building the triangle geometry");
+  rtcCommitScene(scene);
+  embree.check("committing the triangle scene");
+  return owned;
+}
+
+}  // namespace
 
 TriangleScene::~TriangleScene() = default;
 TriangleScene::TriangleScene(TriangleScene&&) noexcept = default;

@@ -50,11 +50,9 @@ Model make_model(TriangleSoup soup, const LoadOptions& options) {
   // vary from 756 to 912 MB with the threads' timing).
   const HalfedgeMesh& mesh = model.mesh_;
   tbb::task_group group;
+  // The scene views the mesh's own positions and corners (the model keeps both alive together).
   group.run([&] {
-    std::vector<std::array<std::uint32_t, 3>> triangles(mesh.face_count());
-    for (std::size_t f = 0; f < triangles.size(); ++f)
-      for (int i = 0; i < 3; ++i) triangles[f][i] = mesh.corners(Face{std::uint32_t(f)})[i].idx();
-    model.scene_ = std::make_unique<TriangleScene>(TriangleScene::keeping(mesh.positions(), std::move(triangles)));
+    model.scene_ = std::make_unique<TriangleScene>(TriangleScene::viewing(mesh.positions(), mesh.face_corners()));
   });
   try {
     model.normals_ = compute_corner_normals(mesh, soup.corner_normals, options.normals, soup.source);

@@ -15,6 +15,7 @@
 #include <string_view>
 #include <vector>
 
+#include "geotrace/mesh/handles.h"
 #include "geotrace/mesh/vec3.h"
 
 // Embree's opaque device (RTCDevice is RTCDeviceTy*), declared so this header needs no Embree
@@ -56,8 +57,10 @@ class TriangleScene {
   //        or a triangle index out of range; Error when Embree fails to build the BVH.
   TriangleScene(std::span<const Vec3> positions,
                 std::span<const std::array<std::uint32_t, 3>> triangles);
-  // The same, keeping `triangles` instead of a copy (12 bytes per face less at the peak).
-  static TriangleScene keeping(std::span<const Vec3> positions, std::vector<std::array<std::uint32_t, 3>>&& triangles);
+  // The same over arrays the caller keeps alive and unchanged for the scene's whole life (a
+  // HalfedgeMesh's positions and face corners): no copy, 24 bytes per vertex and 12 per face
+  // less (24 MB on the 1M-face torus).
+  static TriangleScene viewing(std::span<const Vec3> positions, std::span<const std::array<Vertex, 3>> triangles);
   ~TriangleScene();
   TriangleScene(TriangleScene&&) noexcept;
   TriangleScene& operator=(TriangleScene&&) noexcept;
@@ -98,9 +101,10 @@ class TriangleScene {
   std::size_t face_count() const noexcept;
 
  private:
-  struct Keep {};
-  TriangleScene(Keep, std::span<const Vec3> positions, std::vector<std::array<std::uint32_t, 3>>&& triangles);
   struct Impl;
+  explicit TriangleScene(std::unique_ptr<Impl> impl);  // checks the input, builds the BVH
+  static std::unique_ptr<Impl> copied(std::span<const Vec3> positions,
+                                      std::span<const std::array<std::uint32_t, 3>> triangles);
   std::unique_ptr<const Impl> impl_;
 };
 

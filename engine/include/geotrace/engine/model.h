@@ -53,7 +53,7 @@ class Model {
   BuildReport report_;
   CornerNormals normals_;
   Png1Surface surface_;
-  std::unique_ptr<TriangleScene> scene_;
+  std::unique_ptr<TriangleScene> scene_;  // views mesh_'s positions and corners: declared after it, destroyed first
   bool file_has_normals_ = false;
   double scale_ = 1.0;
   double mean_edge_length_ = 0.0;

@@ -89,6 +89,8 @@ class HalfedgeMesh {
   bool is_boundary_loop(Face f) const noexcept { return f.idx() >= face_count(); }
   // The face's corners in the input file's order. Barycentric coordinates refer to these.
   const std::array<Vertex, 3>& corners(Face f) const noexcept { return face_corners_[f.idx()]; }
+  // Every face's corners, indexed by face: a flat triangle list (Embree's index buffer).
+  std::span<const std::array<Vertex, 3>> face_corners() const noexcept { return face_corners_; }
   // True when the face's half-edge cycle runs against the input's corner order, because the
   // builder re-oriented the face to agree with its neighbours.
   bool flipped(Face f) const noexcept { return face_flipped_[f.idx()] != 0; }
