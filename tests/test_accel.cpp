@@ -25,6 +25,7 @@
 #include "geotrace/accel/closest_point.h"
 #include "geotrace/accel/embree_scene.h"
 #include "geotrace/mesh/errors.h"
+#include "geotrace/mesh/generators.h"
 #include "geotrace/mesh/vec3.h"
 #include "support.h"
 
@@ -654,4 +655,31 @@ TEST_CASE("TriangleScene queries from many threads equal the sequential answers"
                                          rays_parallel[i]->t != rays_sequential[i]->t));
   }
   CHECK(differences == 0);
+}
+
+TEST_CASE("TriangleScene::viewing a half-edge mesh's own arrays answers exactly like a copying scene") {
+  const geotrace::TriangleSoup soup = geotrace::make_torus(24, 12, 1.0, 0.4);
+  const geotrace::BuiltMesh built = geotrace::test::build_checked(soup);
+  const auto& corners = built.mesh.face_corners();
+  std::vector<Triangle> triangles;
+  for (const auto& c : corners) triangles.push_back({c[0].idx(), c[1].idx(), c[2].idx()});
+  const TriangleScene copied(built.mesh.positions(), triangles);
+  const TriangleScene viewing = TriangleScene::viewing(built.mesh.positions(), corners);
+  REQUIRE(viewing.face_count() == built.mesh.face_count());
+  Random random(11);
+  for (int i = 0; i < 200; ++i) {
+    const Vec3 p = random.in_box(2.0), dir = random.direction();
+    const auto a = copied.closest_point(p), b = viewing.closest_point(p);
+    REQUIRE(a);
+    REQUIRE(b);
+    CHECK(b->face == a->face);
+    CHECK(b->point == a->point);
+    const auto ra = copied.intersect(p, dir, 0.0, kInf), rb = viewing.intersect(p, dir, 0.0, kInf);
+    REQUIRE(ra.has_value() == rb.has_value());
+    if (ra) CHECK((rb->face == ra->face && rb->t == ra->t && rb->bary == ra->bary));
+  }
+  // The view checks its input like the copy: a corner out of range is named.
+  const std::vector<std::array<geotrace::Vertex, 3>> bad{{geotrace::Vertex(0), geotrace::Vertex(1), geotrace::Vertex(7)}};
+  const std::vector<Vec3> three{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  CHECK_THROWS_WITH_AS(TriangleScene::viewing(three, bad), doctest::Contains("triangle 0"), geotrace::InputError);
 }

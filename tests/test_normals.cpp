@@ -161,3 +161,37 @@ TEST_CASE("--normals auto takes complete file normals, else Voronoi, --normals f
                        doctest::Contains("face 1 corner 1"), InputError);
   CHECK_THROWS_AS(parse_normal_source("smooth"), InputError);
 }
+
+TEST_CASE("corner normals are stored once per vertex where all its corners agree, apart where they differ") {
+  // A closed oriented torus: every corner carries its vertex's normal, one entry per vertex.
+  const TriangleSoup torus = make_torus(32, 16, 1.0, 0.4);
+  const BuiltMesh t = build_checked(torus);
+  const CornerNormals tn = compute_corner_normals(t.mesh, {}, NormalSource::voronoi, torus.source);
+  CHECK(tn.corner_count() == 3 * t.mesh.face_count());
+  CHECK(tn.values.size() == t.mesh.vertex_count());
+  // A Moebius strip: corners wound against their fan carry the negated normal, stored apart;
+  // each corner still reads the sign its face needs (the Moebius test above checks the signs).
+  const TriangleSoup strip = make_moebius(48, 0.25);
+  const BuiltMesh s = build_checked(strip);
+  const CornerNormals sn = compute_corner_normals(s.mesh, {}, NormalSource::voronoi, strip.source);
+  CHECK(sn.values.size() > s.mesh.vertex_count());
+  for (std::size_t f = 0; f < s.mesh.face_count(); ++f)
+    for (int i = 0; i < 3; ++i) {
+      const Face face{std::uint32_t(f)};
+      const Vec3& vertex_entry = sn.values[s.mesh.corners(face)[i].idx()];
+      const Vec3& n = sn.at(face, i);
+      CHECK((n == vertex_entry || n == -vertex_entry));
+    }
+  // File normals that differ per corner (faceted: each face's own normal) are kept per corner.
+  TriangleSoup faceted = make_icosphere(1);
+  faceted.corner_normals.clear();
+  for (const auto& tri : faceted.triangles) {
+    const Vec3 n = normalize(cross(faceted.positions[tri[1]] - faceted.positions[tri[0]],
+                                   faceted.positions[tri[2]] - faceted.positions[tri[0]]));
+    for (int i = 0; i < 3; ++i) faceted.corner_normals.push_back(n);
+  }
+  const BuiltMesh fb = build_checked(faceted);
+  const CornerNormals fn = compute_corner_normals(fb.mesh, faceted.corner_normals, NormalSource::file, faceted.source);
+  for (std::size_t c = 0; c < fn.corner_count(); ++c)
+    CHECK(norm(fn.at(Face(std::uint32_t(c / 3)), int(c % 3)) - faceted.corner_normals[c]) < 1e-15);
+}

@@ -61,8 +61,9 @@ TEST_CASE("real meshes: counts, Euler characteristic, boundary loops, orientabil
     CHECK(s.components.size() == 1);
     CHECK(model.report().unreferenced_vertices == a.unreferenced);
     CHECK(model.report().vertices_split == 0);
-    CHECK(model.normals().normals.size() == 3 * s.faces);
-    for (const Vec3& n : model.normals().normals) CHECK(std::abs(norm(n) - 1.0) < 1e-12);
+    CHECK(model.normals().corner_count() == 3 * s.faces);
+    for (std::size_t c = 0; c < 3 * s.faces; ++c)
+      CHECK(std::abs(norm(model.normals().at(Face(std::uint32_t(c / 3)), int(c % 3))) - 1.0) < 1e-12);
     if (a.orientable) CHECK(model.mesh().twisted_edge_count() == 0);
   }
 }

@@ -4,7 +4,10 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 #include "geotrace/mesh/errors.h"
 
@@ -92,11 +95,13 @@ NormalSource resolve_source(const HalfedgeMesh& mesh, std::span<const Vec3> file
   return source;
 }
 
-// The normals of v's corners into `normals`. Walks the fan: sigma = -1 for faces wound against
-// the fan's start face. The fan's reference normal R (in the start face's sense) is the
-// area-weighted sum of sigma * n_f. Returns whether the fan cancels (|R| tiny against its area).
+// Calls emit(c, n) with the normal n of each corner c of v. Walks the fan: sigma = -1 for faces
+// wound against the fan's start face. The fan's reference normal R (in the start face's sense)
+// is the area-weighted sum of sigma * n_f. Returns whether the fan cancels (|R| tiny against its
+// area).
+template <class Emit>
 bool vertex_corner_normals(const HalfedgeMesh& mesh, Vertex v, const std::vector<double>& areas,
-                           std::span<const Vec3> file_normals, NormalSource source, std::vector<Vec3>& normals) {
+                           std::span<const Vec3> file_normals, NormalSource source, Emit&& emit) {
   Vec3 reference;
   double area_sum = 0.0;
   for (const Dart d : mesh.faces_around(v)) {
@@ -121,9 +126,49 @@ bool vertex_corner_normals(const HalfedgeMesh& mesh, Vertex v, const std::vector
       const double agree = degenerate ? dot(n, mesh.face_normal(f)) : sigma * dot(n, reference);
       if (agree < 0.0) n = -n;
     }
-    normals[c] = n;
+    emit(c, n);
   }
   return degenerate;
+}
+
+// Equal in every bit (so -0.0 and 0.0 differ): a corner shares its vertex's entry only when
+// reading it there changes nothing.
+bool same_bits(const Vec3& a, const Vec3& b) {
+  return std::bit_cast<std::uint64_t>(a.x) == std::bit_cast<std::uint64_t>(b.x) &&
+         std::bit_cast<std::uint64_t>(a.y) == std::bit_cast<std::uint64_t>(b.y) &&
+         std::bit_cast<std::uint64_t>(a.z) == std::bit_cast<std::uint64_t>(b.z);
+}
+
+struct NormalInputs {
+  const HalfedgeMesh& mesh;
+  std::vector<double> areas;
+  std::span<const Vec3> file_normals;
+  NormalSource source;
+};
+
+// First pass, per vertex: its entry (the first corner's normal) and the corners that share it;
+// returns how many corners differ from it. Sets `degenerate` when the fan cancels.
+std::uint32_t share_vertex_normal(const NormalInputs& in, Vertex v, CornerNormals& out, bool& degenerate) {
+  std::uint32_t differing = 0;
+  bool first = true;
+  degenerate = vertex_corner_normals(in.mesh, v, in.areas, in.file_normals, in.source, [&](std::size_t c, const Vec3& n) {
+    if (first) out.values[v.idx()] = n, first = false;
+    if (same_bits(n, out.values[v.idx()]))
+      out.index[c] = v.idx();
+    else
+      ++differing;
+  });
+  return differing;
+}
+
+// Second pass, for a vertex with differing corners: their normals from values[slot] on, in fan
+// order (the same order and values as the first pass computed).
+void store_differing_corners(const NormalInputs& in, Vertex v, std::uint32_t slot, CornerNormals& out) {
+  vertex_corner_normals(in.mesh, v, in.areas, in.file_normals, in.source, [&](std::size_t c, const Vec3& n) {
+    if (same_bits(n, out.values[v.idx()])) return;
+    out.values[slot] = n;
+    out.index[c] = slot++;
+  });
 }
 
 }  // namespace
@@ -132,16 +177,32 @@ CornerNormals compute_corner_normals(const HalfedgeMesh& mesh, std::span<const V
                                      NormalSource source, const std::string& source_name) {
   CornerNormals out;
   out.source = resolve_source(mesh, file_normals, source, source_name);
-  out.normals.assign(3 * mesh.face_count(), Vec3{});
-  const std::vector<double> areas = mixed_voronoi_corner_areas(mesh);
-  std::vector<std::uint8_t> fallback(mesh.vertex_count(), 0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.vertex_count()), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t vi = r.begin(); vi != r.end(); ++vi) {
-      const bool degenerate = vertex_corner_normals(mesh, Vertex{std::uint32_t(vi)}, areas, file_normals, out.source, out.normals);
-      fallback[vi] = degenerate && out.source == NormalSource::voronoi;
+  const NormalInputs in{mesh, mixed_voronoi_corner_areas(mesh), file_normals, out.source};
+  const std::size_t nv = mesh.vertex_count();
+  out.index.assign(3 * mesh.face_count(), 0);
+  out.values.assign(nv, Vec3{});
+  std::vector<std::uint32_t> differing(nv, 0);
+  std::vector<std::uint8_t> fallback(nv, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t v = r.begin(); v != r.end(); ++v) {
+      bool degenerate = false;
+      differing[v] = share_vertex_normal(in, Vertex{std::uint32_t(v)}, out, degenerate);
+      fallback[v] = degenerate && out.source == NormalSource::voronoi;
     }
   });
-  for (std::size_t v = 0; v < mesh.vertex_count(); ++v)
+  // Each vertex's differing corners get consecutive entries after the per-vertex ones, vertex by
+  // vertex: the same layout for any thread count.
+  std::vector<std::uint32_t> first_slot(nv);
+  std::size_t slots = nv;
+  for (std::size_t v = 0; v < nv; ++v) first_slot[v] = std::uint32_t(slots), slots += differing[v];
+  if (slots > std::numeric_limits<std::uint32_t>::max())
+    throw InputError(source_name + ": too many distinct corner normals (" + std::to_string(slots) + ")");
+  out.values.resize(slots);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t v = r.begin(); v != r.end(); ++v)
+      if (differing[v] > 0) store_differing_corners(in, Vertex{std::uint32_t(v)}, first_slot[v], out);
+  });
+  for (std::size_t v = 0; v < nv; ++v)
     if (fallback[v])
       for ([[maybe_unused]] const Dart d : mesh.faces_around(Vertex(std::uint32_t(v)))) ++out.fallback_corners;
   return out;

@@ -49,9 +49,11 @@ void check_model(const Model& m, const TriangleSoup& soup) {
       if (m.report().source_vertex[v.idx()] != soup.triangles[f][i]) fail("a face lost its file corner order");
     }
   if (!std::isfinite(m.mean_edge_length()) || !(m.mean_edge_length() > 0.0)) fail("mean edge length not positive");
-  if (m.normals().normals.size() != 3 * nf) fail("corner normals have the wrong size");
-  for (const Vec3& n : m.normals().normals)
+  if (m.normals().corner_count() != 3 * nf) fail("corner normals have the wrong size");
+  for (std::size_t c = 0; c < 3 * nf; ++c) {
+    const Vec3& n = m.normals().at(Face(std::uint32_t(c / 3)), int(c % 3));
     if (!is_finite(n) || std::abs(norm(n) - 1.0) > 1e-9) fail("a corner normal is not a finite unit vector");
+  }
   if (m.surface().face_count() != nf) fail("the surface has a face count other than the mesh's");
   static constexpr std::array<std::array<double, 3>, 4> probes{
       {{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}, {1.0 / 3, 1.0 / 3, 1.0 / 3}}};

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <string>
 #include <string_view>
@@ -31,13 +32,22 @@ struct CornerNormals {
   // its face's own half-edge winding. All corners of one vertex carry the same normal up to the
   // sign of their face relative to the vertex fan, so the result never depends on the sign of
   // a file normal or on which way a face of a non-orientable surface winds.
-  std::vector<Vec3> normals;
+  const Vec3& at(Face f, int corner) const noexcept { return values[index[3 * f.idx() + corner]]; }
+  std::size_t corner_count() const noexcept { return index.size(); }
+
   NormalSource source = NormalSource::voronoi;  // what was used: file or voronoi
   // Corners whose vertex normal was degenerate (the fan's weighted normals cancel); they carry
   // their face normal instead.
   std::size_t fallback_corners = 0;
 
-  const Vec3& at(Face f, int corner) const noexcept { return normals[3 * f.idx() + corner]; }
+  // The storage: corner 3 * face + i has the normal values[index[3 * face + i]]. values holds one
+  // normal per vertex (its first corner's in fan order; unused where no face uses the vertex),
+  // then, vertex by vertex, the normals of the corners that differ from it in any bit (the face
+  // normal where a fan cancels, the negated normal on faces wound against the fan, a file normal
+  // that is not its vertex's). With true vertex normals that is 4 bytes per corner and 24 per
+  // vertex instead of 24 per corner: 72 -> 24 MB on a million faces.
+  std::vector<std::uint32_t> index;
+  std::vector<Vec3> values;
 };
 
 // The mixed Voronoi area of each face corner (three per face, input corner order). The areas
