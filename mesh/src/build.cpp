@@ -2,11 +2,13 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <limits>
 #include <numeric>
+#include <span>
+#include <stdexcept>
+#include <utility>
 #include <string>
 
 #include "geotrace/mesh/errors.h"
@@ -43,41 +45,103 @@ struct EdgeSides {
   std::vector<std::uint32_t> side_edge;      // per side
 };
 
-EdgeSides pair_sides(const std::vector<std::array<std::uint32_t, 3>>& tri, const std::vector<Vec3>& pos,
-                     const std::string& source) {
+using Triangles = std::vector<std::array<std::uint32_t, 3>>;
+
+// The two vertices of side s (from corner s % 3 to the next, in input order), smaller first.
+std::pair<std::uint32_t, std::uint32_t> side_ends(const Triangles& tri, std::size_t s) {
+  const std::uint32_t a = tri[s / 3][s % 3], b = tri[s / 3][(s + 1) % 3];
+  return {std::min(a, b), std::max(a, b)};
+}
+
+// The sides grouped by their smaller vertex: those of vertex v are side[start[v]] to
+// side[start[v + 1]] - 1, in increasing side order (a stable counting sort, linear in the sides:
+// sorting 16-byte (key, side) pairs took 0.38 s of the 0.68 s build on a million faces).
+struct SidesByVertex {
+  std::vector<std::uint32_t> start, side;
+};
+
+SidesByVertex sides_by_smaller_vertex(const Triangles& tri, std::size_t vertex_count) {
   const std::size_t sides = 3 * tri.size();
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(sides);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sides), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t s = r.begin(); s != r.end(); ++s) {
-      const std::uint64_t a = tri[s / 3][s % 3], b = tri[s / 3][(s + 1) % 3];
-      keyed[s] = {(std::min(a, b) << 32) | std::max(a, b), std::uint32_t(s)};
-    }
-  });
-  tbb::parallel_sort(keyed.begin(), keyed.end());
-  EdgeSides edges;
-  edges.side_edge.assign(sides, none);
-  for (std::size_t i = 0; i < sides;) {
+  SidesByVertex by{std::vector<std::uint32_t>(vertex_count + 1, 0), std::vector<std::uint32_t>(sides)};
+  for (std::size_t s = 0; s < sides; ++s) ++by.start[side_ends(tri, s).first + 1];
+  std::partial_sum(by.start.begin(), by.start.end(), by.start.begin());
+  std::vector<std::uint32_t> fill(by.start.begin(), by.start.end() - 1);
+  for (std::size_t s = 0; s < sides; ++s) by.side[fill[side_ends(tri, s).first]++] = std::uint32_t(s);
+  return by;
+}
+
+// Sorts one vertex's sides by their larger vertex, keeping side order among equal ones (an
+// insertion sort: a vertex has a handful of sides); returns the number of distinct larger
+// vertices (its edges), or none when more than two sides share one (a non-manifold edge).
+std::uint32_t sort_vertex_sides(const Triangles& tri, std::span<std::uint32_t> sides) {
+  for (std::size_t i = 1; i < sides.size(); ++i) {
+    const std::uint32_t s = sides[i], key = side_ends(tri, s).second;
+    std::size_t j = i;
+    for (; j > 0 && side_ends(tri, sides[j - 1]).second > key; --j) sides[j] = sides[j - 1];
+    sides[j] = s;
+  }
+  std::uint32_t edges = 0;
+  for (std::size_t i = 0; i < sides.size();) {
     std::size_t j = i + 1;
-    while (j < sides && keyed[j].first == keyed[i].first) ++j;
-    if (j - i > 2) {
-      const auto a = std::uint32_t(keyed[i].first >> 32), b = std::uint32_t(keyed[i].first & 0xffffffffu);
-      std::string faces;
-      for (std::size_t k = i; k < j && k < i + 6; ++k) faces += (k > i ? ", " : "") + std::to_string(keyed[k].second / 3);
-      if (j - i > 6) faces += ", ...";
-      throw TopologyError(source + ": non-manifold edge between " + format_vertex(a, pos[a]) + " and " +
-                          format_vertex(b, pos[b]) + ": shared by " + std::to_string(j - i) +
-                          " faces (" + faces + ")");
-    }
-    const auto e = std::uint32_t(edges.first.size());
-    edges.first.push_back(keyed[i].second);
-    edges.second.push_back(j - i == 2 ? keyed[i + 1].second : none);
-    for (std::size_t k = i; k < j; ++k) edges.side_edge[keyed[k].second] = e;
+    while (j < sides.size() && side_ends(tri, sides[j]).second == side_ends(tri, sides[i]).second) ++j;
+    if (j - i > 2) return none;
+    ++edges;
     i = j;
   }
   return edges;
 }
 
-using Triangles = std::vector<std::array<std::uint32_t, 3>>;
+[[noreturn]] void throw_nonmanifold_edge(const Triangles& tri, const std::vector<Vec3>& pos, std::span<const std::uint32_t> sides,
+                                         const std::string& source) {
+  for (std::size_t i = 0; i < sides.size();) {
+    std::size_t j = i + 1;
+    while (j < sides.size() && side_ends(tri, sides[j]) == side_ends(tri, sides[i])) ++j;
+    if (j - i > 2) {
+      const auto [a, b] = side_ends(tri, sides[i]);
+      std::string faces;
+      for (std::size_t k = i; k < j && k < i + 6; ++k) faces += (k > i ? ", " : "") + std::to_string(sides[k] / 3);
+      if (j - i > 6) faces += ", ...";
+      throw TopologyError(source + ": non-manifold edge between " + format_vertex(a, pos[a]) + " and " +
+                          format_vertex(b, pos[b]) + ": shared by " + std::to_string(j - i) + " faces (" + faces + ")");
+    }
+    i = j;
+  }
+  throw std::logic_error("throw_nonmanifold_edge: no edge has more than two sides");
+}
+
+// The edges in (smaller vertex, larger vertex) order, each with its sides in increasing order.
+EdgeSides pair_sides(const Triangles& tri, const std::vector<Vec3>& pos, const std::string& source) {
+  const std::size_t nv = pos.size();
+  SidesByVertex by = sides_by_smaller_vertex(tri, nv);
+  auto sides_of = [&by](std::size_t v) {
+    return std::span<std::uint32_t>(by.side.data() + by.start[v], by.side.data() + by.start[v + 1]);
+  };
+  std::vector<std::uint32_t> first_edge(nv + 1, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t v = r.begin(); v != r.end(); ++v) first_edge[v + 1] = sort_vertex_sides(tri, sides_of(v));
+  });
+  for (std::size_t v = 0; v < nv; ++v)
+    if (first_edge[v + 1] == none) throw_nonmanifold_edge(tri, pos, sides_of(v), source);
+  std::partial_sum(first_edge.begin(), first_edge.end(), first_edge.begin());
+  const std::size_t ne = first_edge[nv];
+  EdgeSides edges{std::vector<std::uint32_t>(ne), std::vector<std::uint32_t>(ne), std::vector<std::uint32_t>(3 * tri.size())};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t v = r.begin(); v != r.end(); ++v) {
+      const std::span<const std::uint32_t> sides = sides_of(v);
+      std::uint32_t e = first_edge[v];
+      for (std::size_t i = 0; i < sides.size(); ++e) {
+        const bool pair = i + 1 < sides.size() && side_ends(tri, sides[i + 1]) == side_ends(tri, sides[i]);
+        edges.first[e] = sides[i];
+        edges.second[e] = pair ? sides[i + 1] : none;
+        edges.side_edge[sides[i]] = e;
+        if (pair) edges.side_edge[sides[i + 1]] = e;
+        i += pair ? 2 : 1;
+      }
+    }
+  });
+  return edges;
+}
+
 
 // The side across edge-sharing side s, or none on the boundary.
 std::uint32_t other_side(const EdgeSides& edges, std::uint32_t s) {
