@@ -8,6 +8,7 @@ add_library(geotrace_mesh
   src/io_off.cpp
   src/halfedge_mesh.cpp
   src/build.cpp
+  src/huge_pages.cpp
   src/normals.cpp
   src/stats.cpp
   src/generators.cpp

@@ -2,6 +2,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <limits>
@@ -13,6 +14,7 @@
 
 #include "geotrace/mesh/errors.h"
 #include "geotrace/mesh/format.h"
+#include "huge_pages.h"
 
 namespace geotrace {
 
@@ -62,7 +64,7 @@ struct SidesByVertex {
 
 SidesByVertex sides_by_smaller_vertex(const Triangles& tri, std::size_t vertex_count) {
   const std::size_t sides = 3 * tri.size();
-  SidesByVertex by{std::vector<std::uint32_t>(vertex_count + 1, 0), std::vector<std::uint32_t>(sides)};
+  SidesByVertex by{std::vector<std::uint32_t>(vertex_count + 1, 0), detail::huge_vector<std::uint32_t>(sides)};
   for (std::size_t s = 0; s < sides; ++s) ++by.start[side_ends(tri, s).first + 1];
   std::partial_sum(by.start.begin(), by.start.end(), by.start.begin());
   std::vector<std::uint32_t> fill(by.start.begin(), by.start.end() - 1);
@@ -124,7 +126,8 @@ EdgeSides pair_sides(const Triangles& tri, const std::vector<Vec3>& pos, const s
     if (first_edge[v + 1] == none) throw_nonmanifold_edge(tri, pos, sides_of(v), source);
   std::partial_sum(first_edge.begin(), first_edge.end(), first_edge.begin());
   const std::size_t ne = first_edge[nv];
-  EdgeSides edges{std::vector<std::uint32_t>(ne), std::vector<std::uint32_t>(ne), std::vector<std::uint32_t>(3 * tri.size())};
+  EdgeSides edges{detail::huge_vector<std::uint32_t>(ne), detail::huge_vector<std::uint32_t>(ne),
+                  detail::huge_vector<std::uint32_t>(3 * tri.size())};
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t v = r.begin(); v != r.end(); ++v) {
       const std::span<const std::uint32_t> sides = sides_of(v);
@@ -163,10 +166,51 @@ DisjointSets corner_fans(const Triangles& tri, const EdgeSides& edges) {
   return fans;
 }
 
+// The number of corners of vertex v's fan through corner c (v = tri[c / 3][c % 3]), walking
+// across the edge-sharing sides at v both ways from c; stops early (returning more than `limit`)
+// if the walk does not close up within `limit` corners, as on malformed input.
+std::size_t fan_size(const Triangles& tri, const EdgeSides& edges, std::uint32_t c, std::size_t limit) {
+  const std::uint32_t v = tri[c / 3][c % 3];
+  std::size_t count = 1;
+  // The two sides of a face at its corner i: i (from v onward) and i + 2 (into v).
+  for (const std::uint32_t first_side : {3 * (c / 3) + (c + 2) % 3, c}) {
+    std::uint32_t s = first_side;
+    for (;;) {
+      const std::uint32_t t = other_side(edges, s);
+      if (t == none) break;  // the boundary: the walk goes the other way from c
+      const std::uint32_t g = t / 3, j = std::uint32_t(corner_of(tri[g], v, g));
+      if (3 * g + j == c) return count;  // around a closed fan
+      if (++count > limit) return count;
+      s = 3 * g + (t % 3 == j ? (j + 2) % 3 : j);
+    }
+  }
+  return count;
+}
+
+// True when the corners of every vertex form a single fan (the manifold case, where split_fans
+// changes nothing): one walk per vertex, in parallel, against its corner count.
+bool every_vertex_has_one_fan(const Triangles& tri, const EdgeSides& edges, std::size_t vertex_count) {
+  std::vector<std::uint32_t> corners(vertex_count, 0), some_corner(vertex_count, none);
+  for (std::uint32_t c = 0; c < 3 * tri.size(); ++c) {
+    const std::uint32_t v = tri[c / 3][c % 3];
+    ++corners[v];
+    if (some_corner[v] == none) some_corner[v] = c;
+  }
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, vertex_count), true,
+      [&](const tbb::blocked_range<std::size_t>& r, bool ok) {
+        for (std::size_t v = r.begin(); ok && v != r.end(); ++v)
+          ok = some_corner[v] == none || fan_size(tri, edges, some_corner[v], corners[v]) == corners[v];
+        return ok;
+      },
+      [](bool a, bool b) { return a && b; });
+}
+
 // Gives every fan of a vertex after its first a copy of the vertex (split_nonmanifold_vertices),
 // or rejects the mesh at the first vertex with two fans. Renumbers `tri`, appends to `pos`.
 void split_fans(const TriangleSoup& soup, const BuildOptions& options, const EdgeSides& edges, Triangles& tri,
                 std::vector<Vec3>& pos, BuildReport& report) {
+  if (every_vertex_has_one_fan(tri, edges, pos.size())) return;
   const std::size_t nf = tri.size();
   DisjointSets fans = corner_fans(tri, edges);
   std::vector<std::uint32_t> fan_vertex(3 * nf, none);  // per root corner: the vertex id its fan gets
@@ -244,7 +288,7 @@ std::size_t orient_component(const Triangles& tri, const EdgeSides& edges, std::
 // Orientation and components: breadth-first from the lowest unvisited face.
 Orientation orient(const Triangles& tri, const EdgeSides& edges, BuildReport& report) {
   const std::size_t nf = tri.size();
-  Orientation o{std::vector<std::uint8_t>(nf, 0), std::vector<std::uint32_t>(nf, none), {}};
+  Orientation o{std::vector<std::uint8_t>(nf, 0), detail::huge_vector<std::uint32_t>(nf, none), {}};
   std::vector<std::uint32_t> queue;
   queue.reserve(nf);
   for (std::uint32_t seed = 0; seed < nf; ++seed)
@@ -269,8 +313,8 @@ class HalfedgeMeshBuilder {
 };
 
 BuiltMesh HalfedgeMeshBuilder::build(const TriangleSoup& soup, const BuildOptions& options) {
-  Triangles tri = soup.triangles;
-  std::vector<Vec3> pos = soup.positions;
+  Triangles tri = detail::huge_copy(soup.triangles);
+  std::vector<Vec3> pos = detail::huge_copy(soup.positions);
   BuiltMesh out;
   BuildReport& report = out.report;
   report.source_vertex.resize(pos.size());
@@ -291,18 +335,18 @@ BuiltMesh HalfedgeMeshBuilder::build(const TriangleSoup& soup, const BuildOption
 
 void HalfedgeMeshBuilder::link_faces(HalfedgeMesh& m, const Triangles& tri, const EdgeSides& edges, Orientation&& o) {
   const std::size_t nf = tri.size(), ne = edges.first.size(), nh = 2 * ne;
-  m.next_.assign(nh, Halfedge());
-  m.prev_.assign(nh, Halfedge());
-  m.tail_.assign(nh, Vertex());
-  m.face_.assign(nh, Face());
+  m.next_ = detail::huge_vector(nh, Halfedge());
+  m.prev_ = detail::huge_vector(nh, Halfedge());
+  m.tail_ = detail::huge_vector(nh, Vertex());
+  m.face_ = detail::huge_vector(nh, Face());
   m.twisted_.assign(ne, 0);
-  m.face_corners_.resize(nf);
+  m.face_corners_ = detail::huge_vector<std::array<Vertex, 3>>(nf);
   m.face_flipped_ = std::move(o.flip);
   m.face_component_ = std::move(o.component);
   m.component_orientable_ = std::move(o.orientable);
-  m.face_halfedge_.assign(nf, Halfedge());
+  m.face_halfedge_ = detail::huge_vector(nf, Halfedge());
 
-  std::vector<std::uint32_t> side_halfedge(3 * nf);
+  std::vector<std::uint32_t> side_halfedge = detail::huge_vector<std::uint32_t>(3 * nf);
   tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, std::uint32_t(ne)), [&](const tbb::blocked_range<std::uint32_t>& r) {
     for (std::uint32_t e = r.begin(); e != r.end(); ++e) {
       side_halfedge[edges.first[e]] = 2 * e;
@@ -387,7 +431,7 @@ void HalfedgeMeshBuilder::finish_edges_and_vertices(HalfedgeMesh& m, BuildReport
     m.twisted_count_ += m.twisted_[e];
   }
   // Start darts: any outgoing halfedge inside; on the boundary the dart after the exterior one.
-  m.vertex_dart_.assign(nv, Dart{});
+  m.vertex_dart_ = detail::huge_vector(nv, Dart{});
   m.vertex_boundary_.assign(nv, 0);
   for (std::uint32_t h = 0; h < nh; ++h) {
     const Vertex v = m.tail_[h];

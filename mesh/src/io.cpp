@@ -9,6 +9,7 @@
 
 #include "geotrace/mesh/errors.h"
 #include "geotrace/mesh/generated.h"
+#include "huge_pages.h"
 #include "io_common.h"
 
 namespace geotrace {
@@ -31,7 +32,10 @@ std::string read_file_bytes(const std::string& path) {
   // (istreambuf_iterator) took 0.65 s for a 41 MB file.
   std::string bytes;
   std::error_code ec;
-  if (const auto size = std::filesystem::file_size(path, ec); !ec) bytes.reserve(size);
+  if (const auto size = std::filesystem::file_size(path, ec); !ec) {
+    bytes.reserve(size);
+    if (size >= kMinHugeArrayBytes) advise_huge_pages(bytes.data(), size);
+  }
   std::vector<char> block(std::size_t(1) << 20);
   while (in.read(block.data(), std::streamsize(block.size())) || in.gcount() > 0)
     bytes.append(block.data(), std::size_t(in.gcount()));

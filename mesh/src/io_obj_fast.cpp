@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "geotrace/mesh/io.h"
+#include "huge_pages.h"
 #include "io_common.h"
 
 namespace geotrace {
@@ -277,12 +278,12 @@ std::optional<TriangleSoup> parse_obj_fast(std::string_view text, const std::str
 
   TriangleSoup soup;
   soup.source = path;
-  soup.positions.resize(total.vertices);
-  soup.triangles.resize(total.triangles);
-  soup.triangle_polygon.resize(total.triangles);
-  soup.polygon_line.resize(total.polygons);
-  std::vector<Vec3> normals(total.normals);
-  std::vector<std::uint32_t> corner_normal(total.normals > 0 ? 3 * total.triangles : 0);
+  soup.positions = detail::huge_vector<Vec3>(total.vertices);
+  soup.triangles = detail::huge_vector<std::array<std::uint32_t, 3>>(total.triangles);
+  soup.triangle_polygon = detail::huge_vector<std::uint32_t>(total.triangles);
+  soup.polygon_line = detail::huge_vector<std::uint64_t>(total.polygons);
+  std::vector<Vec3> normals = detail::huge_vector<Vec3>(total.normals);
+  std::vector<std::uint32_t> corner_normal = detail::huge_vector<std::uint32_t>(total.normals > 0 ? 3 * total.triangles : 0);
   std::atomic<bool> any_corner_normal{false};
   const Output out{soup, normals, corner_normal, any_corner_normal};
   tbb::parallel_for(std::size_t(0), chunks.size(), [&](std::size_t i) {
@@ -292,7 +293,7 @@ std::optional<TriangleSoup> parse_obj_fast(std::string_view text, const std::str
   // Pass 3: the normals the faces named (add_polygon: all corners get one, the zero vector
   // where the file gave none, once any face has one).
   if (any_corner_normal) {
-    soup.corner_normals.resize(corner_normal.size());
+    soup.corner_normals = detail::huge_vector<Vec3>(corner_normal.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, corner_normal.size()), [&](const tbb::blocked_range<std::size_t>& r) {
       for (std::size_t c = r.begin(); c != r.end(); ++c)
         soup.corner_normals[c] = corner_normal[c] == kNoNormal ? Vec3{} : normals[corner_normal[c]];

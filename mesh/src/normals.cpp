@@ -10,12 +10,13 @@
 #include <limits>
 
 #include "geotrace/mesh/errors.h"
+#include "huge_pages.h"
 
 namespace geotrace {
 
 std::vector<double> mixed_voronoi_corner_areas(const HalfedgeMesh& mesh) {
   const std::size_t nf = mesh.face_count();
-  std::vector<double> areas(3 * nf);
+  std::vector<double> areas = detail::huge_vector<double>(3 * nf);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t f = r.begin(); f != r.end(); ++f) {
       const auto& c = mesh.corners(Face(std::uint32_t(f)));
@@ -179,8 +180,8 @@ CornerNormals compute_corner_normals(const HalfedgeMesh& mesh, std::span<const V
   out.source = resolve_source(mesh, file_normals, source, source_name);
   const NormalInputs in{mesh, mixed_voronoi_corner_areas(mesh), file_normals, out.source};
   const std::size_t nv = mesh.vertex_count();
-  out.index.assign(3 * mesh.face_count(), 0);
-  out.values.assign(nv, Vec3{});
+  out.index = detail::huge_vector<std::uint32_t>(3 * mesh.face_count());
+  out.values = detail::huge_vector<Vec3>(nv);
   std::vector<std::uint32_t> differing(nv, 0);
   std::vector<std::uint8_t> fallback(nv, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const tbb::blocked_range<std::size_t>& r) {
