@@ -221,33 +221,24 @@ std::size_t Png1Surface::build_patch(const HalfedgeMesh& mesh, const CornerNorma
 
 namespace {
 
-// The patch at one point with its partial derivatives in the barycentrics (l0, l1, l2), up to
-// `order`: S, dS/dl_m (d[m]) and d2S/dl_m dl_n (dd[m][n], symmetric).
+// The patch at one point with its partial derivatives in the chart (u, v) = (l1, l2), l0 = 1 - u - v:
+// S, S_u and S_v (order >= 1), and for the shape operator the normal components of the second
+// partials, N . S_uu, N . S_uv, N . S_vv (second_form, order 2), from one pass over the patch.
 //
 // S = sum_I B_I(l) c_I(l), B_I the cubic Bernstein polynomials; the corners are fixed, each
 // tangent point c_T = X + omega(l_v) (Y - X) moves with one coordinate l_v, and the interior point
-// is the blend b111 = sum over edges of W I. The product rule then splits every partial into the
-// polynomial's (fixed control points: sums of the quadratic / linear Bernstein polynomials times
-// control points, as in de Casteljau) and the moving points' (their partials times B_I and its
-// partials). Written out per term so that the compiler keeps everything in registers.
-//
-// V is Vec3 for the patch itself, or double for one component of it: the same formulas applied
-// to the control points' components along a fixed vector (shape() takes the second partials'
-// normal components that way, a third of the work of the full vectors).
-// Barycentrics by value: the partials are written through pointers that could otherwise alias them.
+// is the blend c111 = sum over edges k of W_k I_k (docs/mathematics.md §3.2). With
+// p = (1 - l_b) l_a, q = (1 - l_a) l_b and h = p + q, I_k = (p A1 + q B1) / h = A1 + tau (B1 - A1),
+// tau = q / h: c111 = sum W_k A1_k + (W_k tau_k) (B1_k - A1_k), two scalar weights per edge whose
+// chart partials are computed once and applied to the vectors. The product rule splits every
+// partial into the polynomial's (the control net at l, as in de Casteljau) and the moving
+// points' (their partials times B_I and its partials). Written out per term so that the
+// compiler keeps everything in registers; the second-order part works on the control points'
+// components along N (scalars), a third of the work of the full vectors.
 using Bary = std::array<double, 3>;
 
-template <class V>
-struct Jet {
-  V S{}, d[3]{}, dd[3][3]{};
-};
-
-// The patch's control data (corners and the per-edge sub-patch rows), as vectors or components.
-template <class V>
-struct PatchData {
-  std::array<V, 3> corner;
-  std::array<std::array<V, 3>, 3> a, b;
-};
+// The chart partials of the barycentrics: d l_m / du = eu[m], d l_m / dv = ev[m].
+constexpr double eu[3] = {-1.0, 1.0, 0.0}, ev[3] = {-1.0, 0.0, 1.0};
 
 struct Omega {
   double w, w1, w2;  // omega(s) and its first two derivatives
@@ -261,143 +252,219 @@ Omega omega_jet(double s) noexcept {
   return o;
 }
 
-// One edge's share W I of the interior point, edge (a, b) opposite corner c, and its partials.
-// W = l_a l_b / sigma, I = (p A1 + q B1) / h, p = (1 - l_b) l_a, q = (1 - l_a) l_b,
-// h = l_a + l_b - 2 l_a l_b; W is 0/0 only at the corners and 1/h is singular only at corner c,
-// where W = 0: there the term (weighted by 6 l0 l1 l2, which vanishes with its first partials) is
-// left out.
-// `inv_sigma` is 1 / sigma, shared by the three edges.
-template <int order, int a, int b, int c, class V>
-void add_interior_term(const V& A1, const V& B1, const Bary l, double sigma, double inv_sigma, V& value, V d[3],
-                       V dd[3][3]) noexcept {
-  const double h = l[a] + l[b] - 2 * l[a] * l[b];
-  if (!(std::abs(sigma) > 1e-300) || !(std::abs(h) > 1e-300)) return;
-  const double inv_h = 1.0 / h;
-  const double W = l[a] * l[b] * inv_sigma;
-  const double p = (1 - l[b]) * l[a], q = (1 - l[a]) * l[b];
-  const V I = (p * A1 + q * B1) * inv_h;
-  value += W * I;
-  if constexpr (order >= 1) {
-    const double s2 = inv_sigma * inv_sigma;
-    double dW[3];
-    dW[a] = l[b] * l[b] * l[c] * s2;
-    dW[b] = l[a] * l[a] * l[c] * s2;
-    dW[c] = -l[a] * l[b] * (l[a] + l[b]) * s2;
-    // dI along l_a and l_b (I does not depend on l_c).
-    const V dIa = ((1 - l[b]) * A1 - l[b] * B1 - (1 - 2 * l[b]) * I) * inv_h;
-    const V dIb = (-l[a] * A1 + (1 - l[a]) * B1 - (1 - 2 * l[a]) * I) * inv_h;
-    d[a] += dW[a] * I + W * dIa;
-    d[b] += dW[b] * I + W * dIb;
-    d[c] += dW[c] * I;
-    if constexpr (order >= 2) {
-      const double s3 = s2 * inv_sigma;
-      const double ds[3] = {l[1] + l[2], l[0] + l[2], l[0] + l[1]};  // d sigma / d l_m
-      double ddW[3][3];
-      ddW[a][a] = -2 * l[b] * l[b] * l[c] * ds[a] * s3;
-      ddW[b][b] = -2 * l[a] * l[a] * l[c] * ds[b] * s3;
-      ddW[c][c] = 2 * l[a] * l[b] * (l[a] + l[b]) * ds[c] * s3;
-      ddW[a][b] = 2 * l[b] * l[c] * s2 - 2 * l[b] * l[b] * l[c] * ds[b] * s3;
-      ddW[a][c] = l[b] * l[b] * s2 - 2 * l[b] * l[b] * l[c] * ds[c] * s3;
-      ddW[b][c] = l[a] * l[a] * s2 - 2 * l[a] * l[a] * l[c] * ds[c] * s3;
-      // Second partials of I: h_aa = h_bb = 0, p_ab = q_ab = -1, h_ab = -2; dh_a = 1 - 2 l_b, dh_b = 1 - 2 l_a.
-      const double ha = 1 - 2 * l[b], hb = 1 - 2 * l[a];
-      const V ddIaa = (-2 * ha) * dIa * inv_h;
-      const V ddIbb = (-2 * hb) * dIb * inv_h;
-      const V ddIab = (-1.0 * A1 - B1 - ha * dIb - hb * dIa + 2.0 * I) * inv_h;
-      constexpr int ab0 = std::min(a, b), ab1 = std::max(a, b), ac0 = std::min(a, c), ac1 = std::max(a, c);
-      constexpr int bc0 = std::min(b, c), bc1 = std::max(b, c);
-      dd[a][a] += ddW[a][a] * I + 2 * dW[a] * dIa + W * ddIaa;
-      dd[b][b] += ddW[b][b] * I + 2 * dW[b] * dIb + W * ddIbb;
-      dd[c][c] += ddW[c][c] * I;
-      dd[ab0][ab1] += ddW[a][b] * I + dW[a] * dIb + dW[b] * dIa + W * ddIab;
-      dd[ac0][ac1] += ddW[a][c] * I + dW[c] * dIa;
-      dd[bc0][bc1] += ddW[b][c] * I + dW[c] * dIb;
-    }
-  }
-}
+// One tangent point c = X + omega(l_v) (Y - X), next to corner x toward corner y, v the third
+// corner (its Bernstein weight 3 l_x^2 l_y does not depend on l_v).
+struct TangentTerm {
+  Vec3 cp, diff;   // the point at l, Y - X
+  double w1, w2;   // omega' and omega'' at l_v
+};
 
-// The tangent point next to corner x toward corner y, c = X + omega(l_v) (Y - X), v the third
-// corner: its Bernstein weight 3 l_x^2 l_y does not depend on l_v. `o` is omega's jet at l_v
-// (each coordinate's serves two tangent points).
-template <int order, int x, int y, int v, class V>
-void add_tangent_term(const Omega& o, const V& X, const V& Y, const Bary l, V d[3], V dd[3][3], V& cp) noexcept {
-  const V diff = Y - X;
-  cp = X + o.w * diff;
-  if constexpr (order >= 1) {
-    const V d1 = o.w1 * diff;
-    const double B = 3 * l[x] * l[x] * l[y];
-    d[v] += B * d1;
-    if constexpr (order >= 2) {
-      dd[v][v] += B * (o.w2 * diff);
-      dd[std::min(x, v)][std::max(x, v)] += (6 * l[x] * l[y]) * d1;
-      dd[std::min(y, v)][std::max(y, v)] += (3 * l[x] * l[x]) * d1;
-    }
-  }
-}
+// One edge's share W (A1 + tau (B1 - A1)) of the interior point, with V = W tau.
+struct InteriorTerm {
+  bool on = false;  // left out where W or 1 / h is 0/0 (W = 0 there; see below)
+  Vec3 delta;       // B1 - A1
+  double W, V, tau, inv_h, P;  // P = l_a l_b
+  double Wd[2], Vd[2], taud[2], hd[2], Pd[2];  // chart partials (u, v)
+};
 
-template <int order, class V>
-Jet<V> patch_jet(const std::array<V, 3>& corner, const std::array<std::array<V, 3>, 3>& A,
-                 const std::array<std::array<V, 3>, 3>& B, const Bary l) noexcept {
-  Jet<V> j;
-  // The control points at l: corners, tangent points (slot names cIJK: exponents of l0, l1, l2).
-  // Edge k = (a, b) opposite c: t_ac = A[k][0] -> B[k][0] with omega(l_b), t_bc = B[k][2] -> A[k][2]
-  // with omega(l_a).
-  V c210{}, c120{}, c021{}, c012{}, c102{}, c201{}, c111{};
-  const Omega o0 = omega_jet<order>(l[0]), o1 = omega_jet<order>(l[1]), o2 = omega_jet<order>(l[2]);
-  add_tangent_term<order, 0, 2, 1>(o1, A[0][0], B[0][0], l, j.d, j.dd, c201);  // edge 0: t_02
-  add_tangent_term<order, 1, 2, 0>(o0, B[0][2], A[0][2], l, j.d, j.dd, c021);  //         t_12
-  add_tangent_term<order, 1, 0, 2>(o2, A[1][0], B[1][0], l, j.d, j.dd, c120);  // edge 1: t_10
-  add_tangent_term<order, 2, 0, 1>(o1, B[1][2], A[1][2], l, j.d, j.dd, c102);  //         t_20
-  add_tangent_term<order, 2, 1, 0>(o0, A[2][0], B[2][0], l, j.d, j.dd, c012);  // edge 2: t_21
-  add_tangent_term<order, 0, 1, 2>(o2, B[2][2], A[2][2], l, j.d, j.dd, c210);  //         t_01
-  // The interior point; its partials go straight into the surface's with weight B111 = 6 l0 l1 l2.
-  const double sigma = l[0] * l[1] + l[1] * l[2] + l[2] * l[0], inv_sigma = 1.0 / sigma;
-  V db111[3]{}, ddb111[3][3]{};
-  add_interior_term<order, 0, 1, 2>(A[0][1], B[0][1], l, sigma, inv_sigma, c111, db111, ddb111);
-  add_interior_term<order, 1, 2, 0>(A[1][1], B[1][1], l, sigma, inv_sigma, c111, db111, ddb111);
-  add_interior_term<order, 2, 0, 1>(A[2][1], B[2][1], l, sigma, inv_sigma, c111, db111, ddb111);
-  const V &c300 = corner[0], &c030 = corner[1], &c003 = corner[2];
-  const double a = l[0], b = l[1], c = l[2];
-  const double aa = a * a, bb = b * b, cc = c * c, ab = a * b, bc = b * c, ac = a * c;
-  j.S = (aa * a) * c300 + (bb * b) * c030 + (cc * c) * c003 +
+template <int order>
+class PatchJet {
+ public:
+  Vec3 S, du, dv;
+
+  PatchJet(const std::array<Vec3, 3>& corner, const std::array<std::array<Vec3, 3>, 3>& A,
+           const std::array<std::array<Vec3, 3>, 3>& B, const Bary& l) noexcept
+      : corner_(corner), A_(A), l_(l) {
+    const double a = l[0], b = l[1], c = l[2];
+    // Edge k = (a, b) opposite c: t_ac = A[k][0] -> B[k][0] with omega(l_b), t_bc = B[k][2] -> A[k][2]
+    // with omega(l_a) (slot names cIJK: exponents of l0, l1, l2).
+    const Omega o0 = omega_jet<order>(a), o1 = omega_jet<order>(b), o2 = omega_jet<order>(c);
+    tangent<0, 0, 2, 1>(o1, A[0][0], B[0][0]);  // edge 0: t_02 = c201
+    tangent<1, 1, 2, 0>(o0, B[0][2], A[0][2]);  //         t_12 = c021
+    tangent<2, 1, 0, 2>(o2, A[1][0], B[1][0]);  // edge 1: t_10 = c120
+    tangent<3, 2, 0, 1>(o1, B[1][2], A[1][2]);  //         t_20 = c102
+    tangent<4, 2, 1, 0>(o0, A[2][0], B[2][0]);  // edge 2: t_21 = c012
+    tangent<5, 0, 1, 2>(o2, B[2][2], A[2][2]);  //         t_01 = c210
+    const Vec3 &c201 = t_[0].cp, &c021 = t_[1].cp, &c120 = t_[2].cp, &c102 = t_[3].cp, &c012 = t_[4].cp,
+               &c210 = t_[5].cp;
+    // The interior point. W_k = l_a l_b / sigma is 0/0 only at the corners and 1/h is singular only
+    // at corner c, where W = 0: there the term (weighted by 6 l0 l1 l2, which vanishes with its
+    // first partials) is left out.
+    sigma_ = a * b + b * c + c * a;
+    s_ = 1.0 / sigma_;
+    if constexpr (order >= 1) {
+      const double s2 = s_ * s_;
+      sd_[0] = -(a - b) * s2;  // sigma_u = l0 - l1, sigma_v = l0 - l2
+      sd_[1] = -(a - c) * s2;
+    }
+    interior<0, 0, 1>(A[0][1], B[0][1]);
+    interior<1, 1, 2>(A[1][1], B[1][1]);
+    interior<2, 2, 0>(A[2][1], B[2][1]);
+    const Vec3 &c300 = corner[0], &c030 = corner[1], &c003 = corner[2];
+    const double aa = a * a, bb = b * b, cc = c * c, ab = a * b, bc = b * c, ac = a * c;
+    B111_ = 6.0 * ab * c;
+    S = (aa * a) * c300 + (bb * b) * c030 + (cc * c) * c003 +
         3.0 * ((aa * b) * c210 + (ab * b) * c120 + (bb * c) * c021 + (b * cc) * c012 + (a * cc) * c102 +
                (aa * c) * c201) +
-        (6.0 * ab * c) * c111;
-  if constexpr (order >= 1) {
-    const double B111 = 6 * ab * c;
-    j.d[0] += 3.0 * (aa * c300 + bb * c120 + cc * c102 + (2 * ab) * c210 + (2 * ac) * c201 + (2 * bc) * c111) +
-              B111 * db111[0];
-    j.d[1] += 3.0 * (aa * c210 + bb * c030 + cc * c012 + (2 * ab) * c120 + (2 * ac) * c111 + (2 * bc) * c021) +
-              B111 * db111[1];
-    j.d[2] += 3.0 * (aa * c201 + bb * c021 + cc * c003 + (2 * ab) * c111 + (2 * ac) * c102 + (2 * bc) * c012) +
-              B111 * db111[2];
-    if constexpr (order >= 2) {
-      const double dB111[3] = {6 * bc, 6 * ac, 6 * ab};
-      j.dd[0][0] += 6.0 * (a * c300 + b * c210 + c * c201);
-      j.dd[1][1] += 6.0 * (a * c120 + b * c030 + c * c021);
-      j.dd[2][2] += 6.0 * (a * c102 + b * c012 + c * c003);
-      j.dd[0][1] += 6.0 * (a * c210 + b * c120 + c * c111);
-      j.dd[0][2] += 6.0 * (a * c201 + b * c111 + c * c102);
-      j.dd[1][2] += 6.0 * (a * c111 + b * c021 + c * c012);
-      for (int m = 0; m < 3; ++m)
-        for (int n = m; n < 3; ++n) j.dd[m][n] += dB111[m] * db111[n] + dB111[n] * db111[m] + B111 * ddb111[m][n];
-      j.dd[1][0] = j.dd[0][1];
-      j.dd[2][0] = j.dd[0][2];
-      j.dd[2][1] = j.dd[1][2];
+        B111_ * c111_;
+    if constexpr (order >= 1) {
+      // The polynomial's partials in the barycentrics (control net at l), then the chart's.
+      const Vec3 d0 = 3.0 * (aa * c300 + bb * c120 + cc * c102 + (2 * ab) * c210 + (2 * ac) * c201 + (2 * bc) * c111_);
+      const Vec3 d1 = 3.0 * (aa * c210 + bb * c030 + cc * c012 + (2 * ab) * c120 + (2 * ac) * c111_ + (2 * bc) * c021);
+      const Vec3 d2 = 3.0 * (aa * c201 + bb * c021 + cc * c003 + (2 * ab) * c111_ + (2 * ac) * c102 + (2 * bc) * c012);
+      du = (d1 - d0) + moving_u_ + B111_ * c111d_[0];
+      dv = (d2 - d0) + moving_v_ + B111_ * c111d_[1];
     }
   }
-  return j;
-}
+
+  // N . S_uu, N . S_uv, N . S_vv for the unit normal N (order 2).
+  std::array<double, 3> second_form(const Vec3& N) const noexcept {
+    static_assert(order >= 2);
+    const double a = l_[0], b = l_[1], c = l_[2];
+    double uu = 0.0, uv = 0.0, vv = 0.0;
+    // The moving tangent points: (B_T)_D (c_T)_E + (B_T)_E (c_T)_D + B_T (c_T)_DE along N.
+    moving_second<0, 0, 2, 1>(N, uu, uv, vv);
+    moving_second<1, 1, 2, 0>(N, uu, uv, vv);
+    moving_second<2, 1, 0, 2>(N, uu, uv, vv);
+    moving_second<3, 2, 0, 1>(N, uu, uv, vv);
+    moving_second<4, 2, 1, 0>(N, uu, uv, vv);
+    moving_second<5, 0, 1, 2>(N, uu, uv, vv);
+    // The interior point's partials along N, then 2 sym((B111)_D (c111)_E) + B111 (c111)_DE.
+    double n111 = 0.0, n111d[2] = {0.0, 0.0}, n111dd[3] = {0.0, 0.0, 0.0};
+    // sigma's second chart partials are constant: -2, -1, -2; s = 1 / sigma.
+    const double s2 = s_ * s_, s3 = s2 * s_, sg[2] = {a - b, a - c};
+    const double sdd[3] = {2.0 * s2 + 2.0 * sg[0] * sg[0] * s3, s2 + 2.0 * sg[0] * sg[1] * s3,
+                           2.0 * s2 + 2.0 * sg[1] * sg[1] * s3};
+    interior_second<0, 0, 1>(N, sdd, n111, n111d, n111dd);
+    interior_second<1, 1, 2>(N, sdd, n111, n111d, n111dd);
+    interior_second<2, 2, 0>(N, sdd, n111, n111d, n111dd);
+    const double Bd[2] = {6.0 * c * (a - b), 6.0 * b * (a - c)};  // (B111)_u, (B111)_v
+    uu += 2.0 * Bd[0] * n111d[0] + B111_ * n111dd[0];
+    uv += Bd[0] * n111d[1] + Bd[1] * n111d[0] + B111_ * n111dd[1];
+    vv += 2.0 * Bd[1] * n111d[1] + B111_ * n111dd[2];
+    // The polynomial (control net at l) along N: its barycentric second partials, then the chart's.
+    const double n300 = dot(corner_[0], N), n030 = dot(corner_[1], N), n003 = dot(corner_[2], N);
+    const double n201 = dot(t_[0].cp, N), n021 = dot(t_[1].cp, N), n120 = dot(t_[2].cp, N), n102 = dot(t_[3].cp, N),
+                 n012 = dot(t_[4].cp, N), n210 = dot(t_[5].cp, N);
+    const double d00 = a * n300 + b * n210 + c * n201, d11 = a * n120 + b * n030 + c * n021,
+                 d22 = a * n102 + b * n012 + c * n003, d01 = a * n210 + b * n120 + c * n111,
+                 d02 = a * n201 + b * n111 + c * n102, d12 = a * n111 + b * n021 + c * n012;
+    uu += 6.0 * (d11 - 2.0 * d01 + d00);
+    uv += 6.0 * (d12 - d01 - d02 + d00);
+    vv += 6.0 * (d22 - 2.0 * d02 + d00);
+    return {uu, uv, vv};
+  }
+
+ private:
+  template <int i, int x, int y, int v>
+  void tangent(const Omega& o, const Vec3& X, const Vec3& Y) noexcept {
+    TangentTerm& t = t_[i];
+    t.diff = Y - X;
+    t.cp = X + o.w * t.diff;
+    if constexpr (order >= 1) {
+      if constexpr (order >= 2) t.w1 = o.w1, t.w2 = o.w2;
+      // S_D += B_T omega' (d l_v / dD) (Y - X), B_T = 3 l_x^2 l_y.
+      const Vec3 d1 = (3 * l_[x] * l_[x] * l_[y] * o.w1) * t.diff;
+      if constexpr (eu[v] != 0.0) moving_u_ += eu[v] * d1;
+      if constexpr (ev[v] != 0.0) moving_v_ += ev[v] * d1;
+    }
+  }
+
+  template <int i, int x, int y, int v>
+  void moving_second(const Vec3& N, double& uu, double& uv, double& vv) const noexcept {
+    const TangentTerm& t = t_[i];
+    const double d = dot(t.diff, N);
+    const double lx = l_[x], ly = l_[y];
+    const double B = 3 * lx * lx * ly;
+    const double Bu = 3 * (2 * lx * ly * eu[x] + lx * lx * eu[y]), Bv = 3 * (2 * lx * ly * ev[x] + lx * lx * ev[y]);
+    const double g1 = t.w1 * d, g2 = B * t.w2 * d;  // (c_T)_D = omega' e_D[v] d, (c_T)_DE = omega'' e_D[v] e_E[v] d
+    uu += 2 * Bu * eu[v] * g1 + eu[v] * eu[v] * g2;
+    uv += (Bu * ev[v] + Bv * eu[v]) * g1 + eu[v] * ev[v] * g2;
+    vv += 2 * Bv * ev[v] * g1 + ev[v] * ev[v] * g2;
+  }
+
+  template <int k, int ia, int ib>
+  void interior(const Vec3& A1, const Vec3& B1) noexcept {
+    InteriorTerm& t = in_[k];
+    const double la = l_[ia], lb = l_[ib];
+    const double h = la + lb - 2 * la * lb;
+    if (!(std::abs(sigma_) > 1e-300) || !(std::abs(h) > 1e-300)) return;
+    const double inv_h = 1.0 / h, P = la * lb, W = P * s_, tau = (1 - la) * lb * inv_h, V = W * tau;
+    const Vec3 delta = B1 - A1;
+    c111_ += W * A1 + V * delta;
+    if constexpr (order >= 1) {
+      double Pd[2], Wd[2], hd[2], taud[2], Vd[2];
+      derivatives<ia, ib, 0>(la, lb, P, W, tau, inv_h, Pd, Wd, hd, taud, Vd);
+      derivatives<ia, ib, 1>(la, lb, P, W, tau, inv_h, Pd, Wd, hd, taud, Vd);
+      c111d_[0] += Wd[0] * A1 + Vd[0] * delta;
+      c111d_[1] += Wd[1] * A1 + Vd[1] * delta;
+      if constexpr (order >= 2) {
+        t.on = true;
+        t.inv_h = inv_h, t.P = P, t.W = W, t.tau = tau, t.V = V, t.delta = delta;
+        for (int D = 0; D < 2; ++D)
+          t.Pd[D] = Pd[D], t.Wd[D] = Wd[D], t.hd[D] = hd[D], t.taud[D] = taud[D], t.Vd[D] = Vd[D];
+      }
+    }
+  }
+
+  // The chart partial along D (0: u, 1: v) of an interior term's weights.
+  template <int ia, int ib, int D>
+  void derivatives(double la, double lb, double P, double W, double tau, double inv_h, double Pd[2], double Wd[2],
+                   double hd[2], double taud[2], double Vd[2]) const noexcept {
+    constexpr double ea = D == 0 ? eu[ia] : ev[ia], eb = D == 0 ? eu[ib] : ev[ib];
+    Pd[D] = ea * lb + la * eb;
+    Wd[D] = Pd[D] * s_ + P * sd_[D];
+    const double qd = -ea * lb + (1 - la) * eb;
+    hd[D] = ea * (1 - 2 * lb) + eb * (1 - 2 * la);
+    taud[D] = (qd - tau * hd[D]) * inv_h;
+    Vd[D] = Wd[D] * tau + W * taud[D];
+  }
+
+  // Edge k's share of the interior point along N, with its chart partials (order 2). `sdd`: the
+  // second chart partials of s = 1 / sigma (uu, uv, vv).
+  template <int k, int ia, int ib>
+  void interior_second(const Vec3& N, const double sdd[3], double& n, double nd[2], double ndd[3]) const noexcept {
+    const InteriorTerm& t = in_[k];
+    if (!t.on) return;
+    const double alpha = dot(A_[k][1], N), delta = dot(t.delta, N);
+    n += t.W * alpha + t.V * delta;
+    for (int D = 0; D < 2; ++D) nd[D] += t.Wd[D] * alpha + t.Vd[D] * delta;
+    ndd[0] += second_weight<ia, ib, 0, 0>(t, sdd[0], alpha, delta);
+    ndd[1] += second_weight<ia, ib, 0, 1>(t, sdd[1], alpha, delta);
+    ndd[2] += second_weight<ia, ib, 1, 1>(t, sdd[2], alpha, delta);
+  }
+
+  // The second chart partial along D, E of an interior term's share along N (its weights' partials
+  // applied to alpha = N . A1 and delta = N . (B1 - A1)); `sdd` is that partial of s = 1 / sigma.
+  template <int ia, int ib, int D, int E>
+  double second_weight(const InteriorTerm& t, double sdd, double alpha, double delta) const noexcept {
+    constexpr double eDa = D == 0 ? eu[ia] : ev[ia], eDb = D == 0 ? eu[ib] : ev[ib];
+    constexpr double eEa = E == 0 ? eu[ia] : ev[ia], eEb = E == 0 ? eu[ib] : ev[ib];
+    constexpr double Pdd = eDa * eEb + eEa * eDb;  // P = l_a l_b; q_DE = -Pdd, h_DE = -2 Pdd
+    const double Wdd = Pdd * s_ + t.Pd[D] * sd_[E] + t.Pd[E] * sd_[D] + t.P * sdd;
+    const double taudd = ((2 * t.tau - 1) * Pdd - t.taud[D] * t.hd[E] - t.taud[E] * t.hd[D]) * t.inv_h;
+    const double Vdd = Wdd * t.tau + t.Wd[D] * t.taud[E] + t.Wd[E] * t.taud[D] + t.W * taudd;
+    return Wdd * alpha + Vdd * delta;
+  }
+
+  const std::array<Vec3, 3>& corner_;
+  const std::array<std::array<Vec3, 3>, 3>& A_;
+  const Bary l_;
+  TangentTerm t_[6];
+  InteriorTerm in_[3];
+  Vec3 c111_{}, c111d_[2]{}, moving_u_{}, moving_v_{};
+  double sigma_ = 0.0, s_ = 0.0, sd_[2] = {0.0, 0.0}, B111_ = 0.0;
+};
 
 }  // namespace
 
 SurfaceSample Png1Surface::eval(Face f, const std::array<double, 3>& bary) const noexcept {
   const Patch& p = patches_[f.idx()];
-  const Jet<Vec3> j = patch_jet<1>(p.corner, p.a, p.b, bary);
+  const PatchJet<1> j(p.corner, p.a, p.b, bary);
   SurfaceSample out;
   out.position = j.S;
-  out.du = j.d[1] - j.d[0];
-  out.dv = j.d[2] - j.d[0];
+  out.du = j.du;
+  out.dv = j.dv;
   out.normal = unit_normal(f, bary, out.du, out.dv, cross(out.du, out.dv));
   return out;
 }
@@ -430,8 +497,8 @@ Vec3 Png1Surface::unit_normal(Face f, const std::array<double, 3>& l, const Vec3
   for (const double k : {1e-7, 1e-5, 1e-3}) {
     if (norm2(m) > 0.0) return p.orientation * m;
     const std::array<double, 3> in{(1 - k) * l[0] + k / 3, (1 - k) * l[1] + k / 3, (1 - k) * l[2] + k / 3};
-    const Jet<Vec3> j = patch_jet<1>(p.corner, p.a, p.b, in);
-    m = plane_normal(j.d[1] - j.d[0], j.d[2] - j.d[0]);
+    const PatchJet<1> j(p.corner, p.a, p.b, in);
+    m = plane_normal(j.du, j.dv);
   }
   if (norm2(m) > 0.0) return p.orientation * m;
   const Vec3 flat = plane_normal(p.corner[1] - p.corner[0], p.corner[2] - p.corner[0]);
@@ -439,7 +506,7 @@ Vec3 Png1Surface::unit_normal(Face f, const std::array<double, 3>& l, const Vec3
 }
 
 std::array<Vec3, 4> Png1Surface::edge_curve(Face f, int k) const noexcept {
-  // patch_jet's tangent points at l_v = 0, v the corner opposite the edge: edge 0 -> 1 has
+  // PatchJet's tangent points at l_v = 0, v the corner opposite the edge: edge 0 -> 1 has
   // t_01 = B[2][2], t_10 = A[1][0]; edge 1 -> 2 has t_12 = B[0][2], t_21 = A[2][0]; edge 2 -> 0 has
   // t_20 = B[1][2], t_02 = A[0][0].
   const Patch& p = patches_[f.idx()];
@@ -449,7 +516,7 @@ std::array<Vec3, 4> Png1Surface::edge_curve(Face f, int k) const noexcept {
 
 Vec3 Png1Surface::position(Face f, const std::array<double, 3>& bary) const noexcept {
   const Patch& p = patches_[f.idx()];
-  return patch_jet<0>(p.corner, p.a, p.b, bary).S;
+  return PatchJet<0>(p.corner, p.a, p.b, bary).S;
 }
 
 Png1Surface::ShapeSample Png1Surface::shape(Face f, const std::array<double, 3>& bary) const noexcept {
@@ -460,25 +527,17 @@ Png1Surface::ShapeSample Png1Surface::shape(Face f, const std::array<double, 3>&
   if (!(std::abs(l[0] * l[1] + l[1] * l[2] + l[2] * l[0]) > 1e-300)) return shape_by_differences(f, bary);
   // The sample, then the second fundamental form II = N . S_ij from the second partials'
   // normal components, and dN from Weingarten's equations: [N_u N_v] = -[S_u S_v] G^-1 II.
-  const Jet<Vec3> j = patch_jet<1>(p.corner, p.a, p.b, l);
+  const PatchJet<2> j(p.corner, p.a, p.b, l);
   ShapeSample out;
   SurfaceSample& s = out.sample;
   s.position = j.S;
-  s.du = j.d[1] - j.d[0];
-  s.dv = j.d[2] - j.d[0];
+  s.du = j.du;
+  s.dv = j.dv;
   const Vec3 n = cross(s.du, s.dv);
   const double len = norm(n);
   s.normal = unit_normal(f, l, s.du, s.dv, n);
   const Vec3& N = s.normal;
-  PatchData<double> along;
-  for (int i = 0; i < 3; ++i) {
-    along.corner[i] = dot(p.corner[i], N);
-    for (int k = 0; k < 3; ++k) along.a[i][k] = dot(p.a[i][k], N), along.b[i][k] = dot(p.b[i][k], N);
-  }
-  const Jet<double> jn = patch_jet<2>(along.corner, along.a, along.b, l);
-  const double L = jn.dd[1][1] - 2.0 * jn.dd[0][1] + jn.dd[0][0];
-  const double Nn = jn.dd[2][2] - 2.0 * jn.dd[0][2] + jn.dd[0][0];
-  const double M = jn.dd[1][2] - jn.dd[0][1] - jn.dd[0][2] + jn.dd[0][0];
+  const auto [L, M, Nn] = j.second_form(N);
   const Gram2 g(s.du, s.dv);
   // G^-1 II column by column: the chart coordinates of -N_u and -N_v.
   const auto [w11, w21] = g.solve(L, M);

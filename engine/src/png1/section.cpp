@@ -316,12 +316,12 @@ bool SectionSolver::advance(SurfacePoint& at, const Bary& target, std::vector<Su
   for (int k = 0; k < 3; ++k) q[k] = at.bary[k] + t_exit * (target[k] - at.bary[k]);
   q = clamp_to_face(q, k_exit);
   const Face f = at.face;
-  const SurfaceSample s = surface_.eval(f, q);
-  const Vec3 w = chart_vector(s, {target[0] - q[0], target[1] - q[1], target[2] - q[2]});
   // Through a vertex?
   for (int c = 0; c < 3; ++c) {
     if (q[(c + 1) % 3] > tuning_.vertex || q[(c + 2) % 3] > tuning_.vertex) continue;
-    // q is at corner c (its other two coordinates are ~0).
+    // q is at corner c (its other two coordinates are ~0): the fan face is chosen by the 3D
+    // direction of travel there (the patch is evaluated only for this, not at an edge crossing).
+    const Vec3 w = chart_vector(surface_.eval(f, q), {target[0] - q[0], target[1] - q[1], target[2] - q[2]});
     SurfacePoint next;
     at = SurfacePoint{f, {0.0, 0.0, 0.0}};
     at.bary[c] = 1.0;
