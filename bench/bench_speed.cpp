@@ -95,6 +95,14 @@ int main(int argc, char** argv) {
     time("position", [&](Face f, const std::array<double, 3>& l) { return model.surface().position(f, l).x; });
     time("eval", [&](Face f, const std::array<double, 3>& l) { return model.surface().eval(f, l).normal.x; });
     time("shape", [&](Face f, const std::array<double, 3>& l) { return model.surface().shape(f, l).normal_u.x; });
+    // Per point, each paired with the next (an automatic step's end and the same point across).
+    std::size_t next = 0;
+    time("shape_pair", [&](Face f, const std::array<double, 3>& l) {
+      Png1Surface::ShapeSample a, b;
+      next = (next + 1) % n;
+      model.surface().shape_pair(f, l, at[next].first, at[next].second, a, b);
+      return a.normal_u.x + b.normal_u.x;
+    });
     return 0;
   }
   std::vector<std::uint32_t> vertices(model.mesh().vertex_count());

@@ -301,6 +301,7 @@ TEST_CASE("the walk fallback: never on regular surfaces, and it carries paths th
     const char* seed;
     double angle, length, step;
     bool adaptive;
+    std::size_t max_fallbacks = 5;
   };
   const Case cases[] = {
       // hops to and fro across an edge of a patch over wild normals (wingnut's file normals)
@@ -308,9 +309,12 @@ TEST_CASE("the walk fallback: never on regular surfaces, and it carries paths th
       // a face whose three file normals all lean more than 100 degrees from it: a fold line
       // where the chart degenerates (the walk goes on in the flat face's chart)
       {"nefertiti-lowres.obj", "e:30873,32270:0.79616820020860934", 89.686531500595152, 4498.5840627512916, 1.0081131686056397, true},
-      // a step longer than a thin wing is thick: the chord met on the far side, then back
+      // a step longer than a thin wing is thick: the chord met on the far side, then back. The path
+      // is chaotic there (a change of the last bits of the patch kernel moves it): over 30 angles
+      // 1e-9 degrees apart it takes 1-6 fallback steps (mean 3.2) with the kernel of 2026-12-17
+      // morning and 0-7 (mean 2.7) with the chart-coordinate kernel; at this angle 1 and 6.
       {"wingnut.obj", "f:5740:0.11764030427224614,0.32843037431824451,0.55392932140950935", 67.864683992762423, 50.213597199417585,
-       0.15645798930896462, false},
+       0.15645798930896462, false, 8},
       // a vertex seed whose wedges do not cover the direction
       {"wingnut.obj", "v:551", 254.65457531661562, 27.550839064214269, 0.21197686350917866, false},
       // Newton's iterates wandering round a vertex: the chain of faces left the line on M
@@ -328,7 +332,7 @@ TEST_CASE("the walk fallback: never on regular surfaces, and it carries paths th
     const MeshStats st = compute_stats(m.mesh());
     GeodesicPath path;
     CHECK(trace_and_check(m, request, norm(st.bbox_max - st.bbox_min), &path) == 0);
-    CHECK(path.fallback_steps <= 5);
+    CHECK(path.fallback_steps <= c.max_fallbacks);
   }
   // Steps of 1.7h on the Klein bottle's tight neck: Newton met the plane on the tube's far side
   // (a solution more than delta / 2 from the predicted point is refused and the step halved).

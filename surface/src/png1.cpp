@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <new>
+#include <type_traits>
 #include <vector>
 
 #include "geotrace/mesh/gram.h"
@@ -235,18 +236,48 @@ namespace {
 // points' (their partials times B_I and its partials). Written out per term so that the
 // compiler keeps everything in registers; the second-order part works on the control points'
 // components along N (scalars), a third of the work of the full vectors.
+//
+// T is double (one point of one patch), or Lanes: two points of two patches at once in the two
+// lanes of an SSE2 register, each lane computing exactly the numbers of the double version (the
+// same IEEE operations in the same order).
 using Bary = std::array<double, 3>;
+using Lanes = double __attribute__((vector_size(16)));
+
+// A 3-vector of T: Vec3 for double, two Vec3s side by side for Lanes.
+struct Vec3x2 {
+  Lanes x{}, y{}, z{};
+};
+inline Vec3x2 operator+(const Vec3x2& a, const Vec3x2& b) noexcept { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline Vec3x2 operator-(const Vec3x2& a, const Vec3x2& b) noexcept { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline Vec3x2 operator*(Lanes s, const Vec3x2& a) noexcept { return {s * a.x, s * a.y, s * a.z}; }
+inline Vec3x2 operator*(double s, const Vec3x2& a) noexcept { return {s * a.x, s * a.y, s * a.z}; }
+inline Vec3x2& operator+=(Vec3x2& a, const Vec3x2& b) noexcept { return a = a + b; }
+inline Lanes dot(const Vec3x2& a, const Vec3x2& b) noexcept { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline Vec3x2 pack(const Vec3& a, const Vec3& b) noexcept {
+  return {Lanes{a.x, b.x}, Lanes{a.y, b.y}, Lanes{a.z, b.z}};
+}
+inline Vec3 lane(const Vec3x2& v, int i) noexcept { return {v.x[i], v.y[i], v.z[i]}; }
+
+template <class T>
+using Vec3Of = std::conditional_t<std::is_same_v<T, double>, Vec3, Vec3x2>;
+
+// x where `keep` holds, else 0 (a lane mask for Lanes).
+template <class M, class T>
+T kept(M keep, T x) noexcept {
+  return keep ? x : T{};
+}
 
 // The chart partials of the barycentrics: d l_m / du = eu[m], d l_m / dv = ev[m].
 constexpr double eu[3] = {-1.0, 1.0, 0.0}, ev[3] = {-1.0, 0.0, 1.0};
 
+template <class T>
 struct Omega {
-  double w, w1, w2;  // omega(s) and its first two derivatives
+  T w, w1, w2;  // omega(s) and its first two derivatives
 };
-template <int order>
-Omega omega_jet(double s) noexcept {
-  const double r = 1 - s, inv = 1.0 / (r * r + s * s);
-  Omega o{s * s * inv, 0.0, 0.0};  // omega(s) = s^2 / ((1 - s)^2 + s^2)
+template <int order, class T>
+Omega<T> omega_jet(T s) noexcept {
+  const T r = 1 - s, inv = 1.0 / (r * r + s * s);
+  Omega<T> o{s * s * inv, T{}, T{}};  // omega(s) = s^2 / ((1 - s)^2 + s^2)
   if constexpr (order >= 1) o.w1 = 2 * s * r * inv * inv;
   if constexpr (order >= 2) o.w2 = (2 - 4 * s) * inv * inv - 4 * s * r * (4 * s - 2) * inv * inv * inv;
   return o;
@@ -254,54 +285,57 @@ Omega omega_jet(double s) noexcept {
 
 // One tangent point c = X + omega(l_v) (Y - X), next to corner x toward corner y, v the third
 // corner (its Bernstein weight 3 l_x^2 l_y does not depend on l_v).
+template <class T>
 struct TangentTerm {
-  Vec3 cp, diff;   // the point at l, Y - X
-  double w1, w2;   // omega' and omega'' at l_v
+  Vec3Of<T> cp, diff;  // the point at l, Y - X
+  T w1{}, w2{};        // omega' and omega'' at l_v
 };
 
-// One edge's share W (A1 + tau (B1 - A1)) of the interior point, with V = W tau.
+// One edge's share W (A1 + tau (B1 - A1)) of the interior point, with V = W tau: its weights
+// and their chart partials (u, v), zero where the term is left out.
+template <class T>
 struct InteriorTerm {
-  bool on = false;  // left out where W or 1 / h is 0/0 (W = 0 there; see below)
-  Vec3 delta;       // B1 - A1
-  double W, V, tau, inv_h, P;  // P = l_a l_b
-  double Wd[2], Vd[2], taud[2], hd[2], Pd[2];  // chart partials (u, v)
+  Vec3Of<T> delta;  // B1 - A1
+  T W{}, V{}, tau{}, inv_h{}, P{};  // P = l_a l_b
+  T Wd[2]{}, Vd[2]{}, taud[2]{}, hd[2]{}, Pd[2]{};
 };
 
-template <int order>
+template <int order, class T>
 class PatchJet {
  public:
-  Vec3 S, du, dv;
+  using V = Vec3Of<T>;
+  using Rows = std::array<std::array<V, 3>, 3>;
+  V S, du, dv;
 
-  PatchJet(const std::array<Vec3, 3>& corner, const std::array<std::array<Vec3, 3>, 3>& A,
-           const std::array<std::array<Vec3, 3>, 3>& B, const Bary& l) noexcept
+  PatchJet(const std::array<V, 3>& corner, const Rows& A, const Rows& B, const std::array<T, 3>& l) noexcept
       : corner_(corner), A_(A), l_(l) {
-    const double a = l[0], b = l[1], c = l[2];
+    const T a = l[0], b = l[1], c = l[2];
     // Edge k = (a, b) opposite c: t_ac = A[k][0] -> B[k][0] with omega(l_b), t_bc = B[k][2] -> A[k][2]
     // with omega(l_a) (slot names cIJK: exponents of l0, l1, l2).
-    const Omega o0 = omega_jet<order>(a), o1 = omega_jet<order>(b), o2 = omega_jet<order>(c);
+    const Omega<T> o0 = omega_jet<order>(a), o1 = omega_jet<order>(b), o2 = omega_jet<order>(c);
     tangent<0, 0, 2, 1>(o1, A[0][0], B[0][0]);  // edge 0: t_02 = c201
     tangent<1, 1, 2, 0>(o0, B[0][2], A[0][2]);  //         t_12 = c021
     tangent<2, 1, 0, 2>(o2, A[1][0], B[1][0]);  // edge 1: t_10 = c120
     tangent<3, 2, 0, 1>(o1, B[1][2], A[1][2]);  //         t_20 = c102
     tangent<4, 2, 1, 0>(o0, A[2][0], B[2][0]);  // edge 2: t_21 = c012
     tangent<5, 0, 1, 2>(o2, B[2][2], A[2][2]);  //         t_01 = c210
-    const Vec3 &c201 = t_[0].cp, &c021 = t_[1].cp, &c120 = t_[2].cp, &c102 = t_[3].cp, &c012 = t_[4].cp,
-               &c210 = t_[5].cp;
+    const V &c201 = t_[0].cp, &c021 = t_[1].cp, &c120 = t_[2].cp, &c102 = t_[3].cp, &c012 = t_[4].cp,
+            &c210 = t_[5].cp;
     // The interior point. W_k = l_a l_b / sigma is 0/0 only at the corners and 1/h is singular only
     // at corner c, where W = 0: there the term (weighted by 6 l0 l1 l2, which vanishes with its
     // first partials) is left out.
     sigma_ = a * b + b * c + c * a;
     s_ = 1.0 / sigma_;
     if constexpr (order >= 1) {
-      const double s2 = s_ * s_;
+      const T s2 = s_ * s_;
       sd_[0] = -(a - b) * s2;  // sigma_u = l0 - l1, sigma_v = l0 - l2
       sd_[1] = -(a - c) * s2;
     }
     interior<0, 0, 1>(A[0][1], B[0][1]);
     interior<1, 1, 2>(A[1][1], B[1][1]);
     interior<2, 2, 0>(A[2][1], B[2][1]);
-    const Vec3 &c300 = corner[0], &c030 = corner[1], &c003 = corner[2];
-    const double aa = a * a, bb = b * b, cc = c * c, ab = a * b, bc = b * c, ac = a * c;
+    const V &c300 = corner[0], &c030 = corner[1], &c003 = corner[2];
+    const T aa = a * a, bb = b * b, cc = c * c, ab = a * b, bc = b * c, ac = a * c;
     B111_ = 6.0 * ab * c;
     S = (aa * a) * c300 + (bb * b) * c030 + (cc * c) * c003 +
         3.0 * ((aa * b) * c210 + (ab * b) * c120 + (bb * c) * c021 + (b * cc) * c012 + (a * cc) * c102 +
@@ -309,19 +343,19 @@ class PatchJet {
         B111_ * c111_;
     if constexpr (order >= 1) {
       // The polynomial's partials in the barycentrics (control net at l), then the chart's.
-      const Vec3 d0 = 3.0 * (aa * c300 + bb * c120 + cc * c102 + (2 * ab) * c210 + (2 * ac) * c201 + (2 * bc) * c111_);
-      const Vec3 d1 = 3.0 * (aa * c210 + bb * c030 + cc * c012 + (2 * ab) * c120 + (2 * ac) * c111_ + (2 * bc) * c021);
-      const Vec3 d2 = 3.0 * (aa * c201 + bb * c021 + cc * c003 + (2 * ab) * c111_ + (2 * ac) * c102 + (2 * bc) * c012);
+      const V d0 = 3.0 * (aa * c300 + bb * c120 + cc * c102 + (2 * ab) * c210 + (2 * ac) * c201 + (2 * bc) * c111_);
+      const V d1 = 3.0 * (aa * c210 + bb * c030 + cc * c012 + (2 * ab) * c120 + (2 * ac) * c111_ + (2 * bc) * c021);
+      const V d2 = 3.0 * (aa * c201 + bb * c021 + cc * c003 + (2 * ab) * c111_ + (2 * ac) * c102 + (2 * bc) * c012);
       du = (d1 - d0) + moving_u_ + B111_ * c111d_[0];
       dv = (d2 - d0) + moving_v_ + B111_ * c111d_[1];
     }
   }
 
   // N . S_uu, N . S_uv, N . S_vv for the unit normal N (order 2).
-  std::array<double, 3> second_form(const Vec3& N) const noexcept {
+  std::array<T, 3> second_form(const V& N) const noexcept {
     static_assert(order >= 2);
-    const double a = l_[0], b = l_[1], c = l_[2];
-    double uu = 0.0, uv = 0.0, vv = 0.0;
+    const T a = l_[0], b = l_[1], c = l_[2];
+    T uu{}, uv{}, vv{};
     // The moving tangent points: (B_T)_D (c_T)_E + (B_T)_E (c_T)_D + B_T (c_T)_DE along N.
     moving_second<0, 0, 2, 1>(N, uu, uv, vv);
     moving_second<1, 1, 2, 0>(N, uu, uv, vv);
@@ -330,25 +364,25 @@ class PatchJet {
     moving_second<4, 2, 1, 0>(N, uu, uv, vv);
     moving_second<5, 0, 1, 2>(N, uu, uv, vv);
     // The interior point's partials along N, then 2 sym((B111)_D (c111)_E) + B111 (c111)_DE.
-    double n111 = 0.0, n111d[2] = {0.0, 0.0}, n111dd[3] = {0.0, 0.0, 0.0};
+    T n111{}, n111d[2]{}, n111dd[3]{};
     // sigma's second chart partials are constant: -2, -1, -2; s = 1 / sigma.
-    const double s2 = s_ * s_, s3 = s2 * s_, sg[2] = {a - b, a - c};
-    const double sdd[3] = {2.0 * s2 + 2.0 * sg[0] * sg[0] * s3, s2 + 2.0 * sg[0] * sg[1] * s3,
-                           2.0 * s2 + 2.0 * sg[1] * sg[1] * s3};
+    const T s2 = s_ * s_, s3 = s2 * s_, sg[2] = {a - b, a - c};
+    const T sdd[3] = {2.0 * s2 + 2.0 * sg[0] * sg[0] * s3, s2 + 2.0 * sg[0] * sg[1] * s3,
+                      2.0 * s2 + 2.0 * sg[1] * sg[1] * s3};
     interior_second<0, 0, 1>(N, sdd, n111, n111d, n111dd);
     interior_second<1, 1, 2>(N, sdd, n111, n111d, n111dd);
     interior_second<2, 2, 0>(N, sdd, n111, n111d, n111dd);
-    const double Bd[2] = {6.0 * c * (a - b), 6.0 * b * (a - c)};  // (B111)_u, (B111)_v
+    const T Bd[2] = {6.0 * c * (a - b), 6.0 * b * (a - c)};  // (B111)_u, (B111)_v
     uu += 2.0 * Bd[0] * n111d[0] + B111_ * n111dd[0];
     uv += Bd[0] * n111d[1] + Bd[1] * n111d[0] + B111_ * n111dd[1];
     vv += 2.0 * Bd[1] * n111d[1] + B111_ * n111dd[2];
     // The polynomial (control net at l) along N: its barycentric second partials, then the chart's.
-    const double n300 = dot(corner_[0], N), n030 = dot(corner_[1], N), n003 = dot(corner_[2], N);
-    const double n201 = dot(t_[0].cp, N), n021 = dot(t_[1].cp, N), n120 = dot(t_[2].cp, N), n102 = dot(t_[3].cp, N),
-                 n012 = dot(t_[4].cp, N), n210 = dot(t_[5].cp, N);
-    const double d00 = a * n300 + b * n210 + c * n201, d11 = a * n120 + b * n030 + c * n021,
-                 d22 = a * n102 + b * n012 + c * n003, d01 = a * n210 + b * n120 + c * n111,
-                 d02 = a * n201 + b * n111 + c * n102, d12 = a * n111 + b * n021 + c * n012;
+    const T n300 = dot(corner_[0], N), n030 = dot(corner_[1], N), n003 = dot(corner_[2], N);
+    const T n201 = dot(t_[0].cp, N), n021 = dot(t_[1].cp, N), n120 = dot(t_[2].cp, N), n102 = dot(t_[3].cp, N),
+            n012 = dot(t_[4].cp, N), n210 = dot(t_[5].cp, N);
+    const T d00 = a * n300 + b * n210 + c * n201, d11 = a * n120 + b * n030 + c * n021,
+            d22 = a * n102 + b * n012 + c * n003, d01 = a * n210 + b * n120 + c * n111,
+            d02 = a * n201 + b * n111 + c * n102, d12 = a * n111 + b * n021 + c * n012;
     uu += 6.0 * (d11 - 2.0 * d01 + d00);
     uv += 6.0 * (d12 - d01 - d02 + d00);
     vv += 6.0 * (d22 - 2.0 * d02 + d00);
@@ -357,64 +391,64 @@ class PatchJet {
 
  private:
   template <int i, int x, int y, int v>
-  void tangent(const Omega& o, const Vec3& X, const Vec3& Y) noexcept {
-    TangentTerm& t = t_[i];
+  void tangent(const Omega<T>& o, const V& X, const V& Y) noexcept {
+    TangentTerm<T>& t = t_[i];
     t.diff = Y - X;
     t.cp = X + o.w * t.diff;
     if constexpr (order >= 1) {
       if constexpr (order >= 2) t.w1 = o.w1, t.w2 = o.w2;
       // S_D += B_T omega' (d l_v / dD) (Y - X), B_T = 3 l_x^2 l_y.
-      const Vec3 d1 = (3 * l_[x] * l_[x] * l_[y] * o.w1) * t.diff;
+      const V d1 = (3 * l_[x] * l_[x] * l_[y] * o.w1) * t.diff;
       if constexpr (eu[v] != 0.0) moving_u_ += eu[v] * d1;
       if constexpr (ev[v] != 0.0) moving_v_ += ev[v] * d1;
     }
   }
 
   template <int i, int x, int y, int v>
-  void moving_second(const Vec3& N, double& uu, double& uv, double& vv) const noexcept {
-    const TangentTerm& t = t_[i];
-    const double d = dot(t.diff, N);
-    const double lx = l_[x], ly = l_[y];
-    const double B = 3 * lx * lx * ly;
-    const double Bu = 3 * (2 * lx * ly * eu[x] + lx * lx * eu[y]), Bv = 3 * (2 * lx * ly * ev[x] + lx * lx * ev[y]);
-    const double g1 = t.w1 * d, g2 = B * t.w2 * d;  // (c_T)_D = omega' e_D[v] d, (c_T)_DE = omega'' e_D[v] e_E[v] d
+  void moving_second(const V& N, T& uu, T& uv, T& vv) const noexcept {
+    const TangentTerm<T>& t = t_[i];
+    const T d = dot(t.diff, N);
+    const T lx = l_[x], ly = l_[y];
+    const T B = 3 * lx * lx * ly;
+    const T Bu = 3 * (2 * lx * ly * eu[x] + lx * lx * eu[y]), Bv = 3 * (2 * lx * ly * ev[x] + lx * lx * ev[y]);
+    const T g1 = t.w1 * d, g2 = B * t.w2 * d;  // (c_T)_D = omega' e_D[v] d, (c_T)_DE = omega'' e_D[v] e_E[v] d
     uu += 2 * Bu * eu[v] * g1 + eu[v] * eu[v] * g2;
     uv += (Bu * ev[v] + Bv * eu[v]) * g1 + eu[v] * ev[v] * g2;
     vv += 2 * Bv * ev[v] * g1 + ev[v] * ev[v] * g2;
   }
 
   template <int k, int ia, int ib>
-  void interior(const Vec3& A1, const Vec3& B1) noexcept {
-    InteriorTerm& t = in_[k];
-    const double la = l_[ia], lb = l_[ib];
-    const double h = la + lb - 2 * la * lb;
-    if (!(std::abs(sigma_) > 1e-300) || !(std::abs(h) > 1e-300)) return;
-    const double inv_h = 1.0 / h, P = la * lb, W = P * s_, tau = (1 - la) * lb * inv_h, V = W * tau;
-    const Vec3 delta = B1 - A1;
-    c111_ += W * A1 + V * delta;
+  void interior(const V& A1, const V& B1) noexcept {
+    InteriorTerm<T>& t = in_[k];
+    const T la = l_[ia], lb = l_[ib];
+    const T h = la + lb - 2 * la * lb;
+    const auto on = (sigma_ > 1e-300 || sigma_ < -1e-300) && (h > 1e-300 || h < -1e-300);
+    const T inv_h = kept(on, 1.0 / h), P = la * lb, W = kept(on, P * s_), tau = (1 - la) * lb * inv_h, V_ = W * tau;
+    const V delta = B1 - A1;
+    c111_ += W * A1 + V_ * delta;
     if constexpr (order >= 1) {
-      double Pd[2], Wd[2], hd[2], taud[2], Vd[2];
-      derivatives<ia, ib, 0>(la, lb, P, W, tau, inv_h, Pd, Wd, hd, taud, Vd);
-      derivatives<ia, ib, 1>(la, lb, P, W, tau, inv_h, Pd, Wd, hd, taud, Vd);
+      T Pd[2], Wd[2], hd[2], taud[2], Vd[2];
+      derivatives<ia, ib, 0>(on, la, lb, P, W, tau, inv_h, Pd, Wd, hd, taud, Vd);
+      derivatives<ia, ib, 1>(on, la, lb, P, W, tau, inv_h, Pd, Wd, hd, taud, Vd);
       c111d_[0] += Wd[0] * A1 + Vd[0] * delta;
       c111d_[1] += Wd[1] * A1 + Vd[1] * delta;
       if constexpr (order >= 2) {
-        t.on = true;
-        t.inv_h = inv_h, t.P = P, t.W = W, t.tau = tau, t.V = V, t.delta = delta;
+        t.inv_h = inv_h, t.P = P, t.W = W, t.tau = tau, t.V = V_, t.delta = delta;
         for (int D = 0; D < 2; ++D)
           t.Pd[D] = Pd[D], t.Wd[D] = Wd[D], t.hd[D] = hd[D], t.taud[D] = taud[D], t.Vd[D] = Vd[D];
+        on_[k] = on;
       }
     }
   }
 
   // The chart partial along D (0: u, 1: v) of an interior term's weights.
-  template <int ia, int ib, int D>
-  void derivatives(double la, double lb, double P, double W, double tau, double inv_h, double Pd[2], double Wd[2],
-                   double hd[2], double taud[2], double Vd[2]) const noexcept {
+  template <int ia, int ib, int D, class M>
+  void derivatives(M on, T la, T lb, T P, T W, T tau, T inv_h, T Pd[2], T Wd[2], T hd[2], T taud[2],
+                   T Vd[2]) const noexcept {
     constexpr double ea = D == 0 ? eu[ia] : ev[ia], eb = D == 0 ? eu[ib] : ev[ib];
     Pd[D] = ea * lb + la * eb;
-    Wd[D] = Pd[D] * s_ + P * sd_[D];
-    const double qd = -ea * lb + (1 - la) * eb;
+    Wd[D] = kept(on, Pd[D] * s_ + P * sd_[D]);
+    const T qd = -ea * lb + (1 - la) * eb;
     hd[D] = ea * (1 - 2 * lb) + eb * (1 - 2 * la);
     taud[D] = (qd - tau * hd[D]) * inv_h;
     Vd[D] = Wd[D] * tau + W * taud[D];
@@ -423,48 +457,72 @@ class PatchJet {
   // Edge k's share of the interior point along N, with its chart partials (order 2). `sdd`: the
   // second chart partials of s = 1 / sigma (uu, uv, vv).
   template <int k, int ia, int ib>
-  void interior_second(const Vec3& N, const double sdd[3], double& n, double nd[2], double ndd[3]) const noexcept {
-    const InteriorTerm& t = in_[k];
-    if (!t.on) return;
-    const double alpha = dot(A_[k][1], N), delta = dot(t.delta, N);
+  void interior_second(const V& N, const T sdd[3], T& n, T nd[2], T ndd[3]) const noexcept {
+    const InteriorTerm<T>& t = in_[k];
+    const T alpha = dot(A_[k][1], N), delta = dot(t.delta, N);
     n += t.W * alpha + t.V * delta;
     for (int D = 0; D < 2; ++D) nd[D] += t.Wd[D] * alpha + t.Vd[D] * delta;
-    ndd[0] += second_weight<ia, ib, 0, 0>(t, sdd[0], alpha, delta);
-    ndd[1] += second_weight<ia, ib, 0, 1>(t, sdd[1], alpha, delta);
-    ndd[2] += second_weight<ia, ib, 1, 1>(t, sdd[2], alpha, delta);
+    ndd[0] += second_weight<ia, ib, 0, 0>(k, t, sdd[0], alpha, delta);
+    ndd[1] += second_weight<ia, ib, 0, 1>(k, t, sdd[1], alpha, delta);
+    ndd[2] += second_weight<ia, ib, 1, 1>(k, t, sdd[2], alpha, delta);
   }
 
   // The second chart partial along D, E of an interior term's share along N (its weights' partials
   // applied to alpha = N . A1 and delta = N . (B1 - A1)); `sdd` is that partial of s = 1 / sigma.
   template <int ia, int ib, int D, int E>
-  double second_weight(const InteriorTerm& t, double sdd, double alpha, double delta) const noexcept {
+  T second_weight(int k, const InteriorTerm<T>& t, T sdd, T alpha, T delta) const noexcept {
     constexpr double eDa = D == 0 ? eu[ia] : ev[ia], eDb = D == 0 ? eu[ib] : ev[ib];
     constexpr double eEa = E == 0 ? eu[ia] : ev[ia], eEb = E == 0 ? eu[ib] : ev[ib];
     constexpr double Pdd = eDa * eEb + eEa * eDb;  // P = l_a l_b; q_DE = -Pdd, h_DE = -2 Pdd
-    const double Wdd = Pdd * s_ + t.Pd[D] * sd_[E] + t.Pd[E] * sd_[D] + t.P * sdd;
-    const double taudd = ((2 * t.tau - 1) * Pdd - t.taud[D] * t.hd[E] - t.taud[E] * t.hd[D]) * t.inv_h;
-    const double Vdd = Wdd * t.tau + t.Wd[D] * t.taud[E] + t.Wd[E] * t.taud[D] + t.W * taudd;
+    const T Wdd = kept(on_[k], Pdd * s_ + t.Pd[D] * sd_[E] + t.Pd[E] * sd_[D] + t.P * sdd);
+    const T taudd = ((2 * t.tau - 1) * Pdd - t.taud[D] * t.hd[E] - t.taud[E] * t.hd[D]) * t.inv_h;
+    const T Vdd = Wdd * t.tau + t.Wd[D] * t.taud[E] + t.Wd[E] * t.taud[D] + t.W * taudd;
     return Wdd * alpha + Vdd * delta;
   }
 
-  const std::array<Vec3, 3>& corner_;
-  const std::array<std::array<Vec3, 3>, 3>& A_;
-  const Bary l_;
-  TangentTerm t_[6];
-  InteriorTerm in_[3];
-  Vec3 c111_{}, c111d_[2]{}, moving_u_{}, moving_v_{};
-  double sigma_ = 0.0, s_ = 0.0, sd_[2] = {0.0, 0.0}, B111_ = 0.0;
+  using Mask = decltype(T{} > 0.0 || T{} < 0.0);
+  const std::array<V, 3>& corner_;
+  const Rows& A_;
+  const std::array<T, 3> l_;
+  TangentTerm<T> t_[6];
+  InteriorTerm<T> in_[3];
+  Mask on_[3]{};
+  V c111_{}, c111d_[2]{}, moving_u_{}, moving_v_{};
+  T sigma_{}, s_{}, sd_[2]{}, B111_{};
 };
+
+}  // namespace
+
+namespace {
+
+// The corner l is exactly at (l_c = 1, the others 0), or -1.
+int exact_corner(const Bary& l) {
+  for (int c = 0; c < 3; ++c)
+    if (l[c] == 1.0 && l[(c + 1) % 3] == 0.0 && l[(c + 2) % 3] == 0.0) return c;
+  return -1;
+}
 
 }  // namespace
 
 SurfaceSample Png1Surface::eval(Face f, const std::array<double, 3>& bary) const noexcept {
   const Patch& p = patches_[f.idx()];
-  const PatchJet<1> j(p.corner, p.a, p.b, bary);
   SurfaceSample out;
-  out.position = j.S;
-  out.du = j.du;
-  out.dv = j.dv;
+  if (const int c = exact_corner(bary); c >= 0) {
+    // At a corner (enter_fan's and a path's start at a vertex) the patch is its corner with
+    // barycentric partials 3 x the control points next to it, the tangent points at omega(0) = 0
+    // (PatchJet's numbers there, without the blends).
+    const Vec3 next[3][3] = {{p.corner[0], p.b[2][2], p.a[0][0]},
+                             {p.a[1][0], p.corner[1], p.b[0][2]},
+                             {p.b[1][2], p.a[2][0], p.corner[2]}};
+    out.position = p.corner[c];
+    out.du = 3.0 * next[c][1] - 3.0 * next[c][0];
+    out.dv = 3.0 * next[c][2] - 3.0 * next[c][0];
+  } else {
+    const PatchJet<1, double> j(p.corner, p.a, p.b, bary);
+    out.position = j.S;
+    out.du = j.du;
+    out.dv = j.dv;
+  }
   out.normal = unit_normal(f, bary, out.du, out.dv, cross(out.du, out.dv));
   return out;
 }
@@ -497,7 +555,7 @@ Vec3 Png1Surface::unit_normal(Face f, const std::array<double, 3>& l, const Vec3
   for (const double k : {1e-7, 1e-5, 1e-3}) {
     if (norm2(m) > 0.0) return p.orientation * m;
     const std::array<double, 3> in{(1 - k) * l[0] + k / 3, (1 - k) * l[1] + k / 3, (1 - k) * l[2] + k / 3};
-    const PatchJet<1> j(p.corner, p.a, p.b, in);
+    const PatchJet<1, double> j(p.corner, p.a, p.b, in);
     m = plane_normal(j.du, j.dv);
   }
   if (norm2(m) > 0.0) return p.orientation * m;
@@ -516,28 +574,16 @@ std::array<Vec3, 4> Png1Surface::edge_curve(Face f, int k) const noexcept {
 
 Vec3 Png1Surface::position(Face f, const std::array<double, 3>& bary) const noexcept {
   const Patch& p = patches_[f.idx()];
-  return PatchJet<0>(p.corner, p.a, p.b, bary).S;
+  return PatchJet<0, double>(p.corner, p.a, p.b, bary).S;
 }
 
-Png1Surface::ShapeSample Png1Surface::shape(Face f, const std::array<double, 3>& bary) const noexcept {
-  const Patch& p = patches_[f.idx()];
-  const Bary l = bary;
-  // At a corner the interior point's limit depends on the direction of approach (the patch is
-  // only C1 there): no second derivatives; difference the normal along rays into the face.
-  if (!(std::abs(l[0] * l[1] + l[1] * l[2] + l[2] * l[0]) > 1e-300)) return shape_by_differences(f, bary);
-  // The sample, then the second fundamental form II = N . S_ij from the second partials'
-  // normal components, and dN from Weingarten's equations: [N_u N_v] = -[S_u S_v] G^-1 II.
-  const PatchJet<2> j(p.corner, p.a, p.b, l);
-  ShapeSample out;
-  SurfaceSample& s = out.sample;
-  s.position = j.S;
-  s.du = j.du;
-  s.dv = j.dv;
-  const Vec3 n = cross(s.du, s.dv);
-  const double len = norm(n);
-  s.normal = unit_normal(f, l, s.du, s.dv, n);
-  const Vec3& N = s.normal;
-  const auto [L, M, Nn] = j.second_form(N);
+namespace {
+
+// A point's shape sample from its sample (position, S_u, S_v, normal), |S_u x S_v| and the second
+// fundamental form II = N . S_ij (L, M, Nn): dN from Weingarten's equations,
+// [N_u N_v] = -[S_u S_v] G^-1 II; zero where the chart is degenerate.
+void weingarten(Png1Surface::ShapeSample& out, double len, double L, double M, double Nn) {
+  const SurfaceSample& s = out.sample;
   const Gram2 g(s.du, s.dv);
   // G^-1 II column by column: the chart coordinates of -N_u and -N_v.
   const auto [w11, w21] = g.solve(L, M);
@@ -546,7 +592,65 @@ Png1Surface::ShapeSample Png1Surface::shape(Face f, const std::array<double, 3>&
   out.normal_v = -(w12 * s.du + w22 * s.dv);
   if (!(len > 1e-14 * (g.g11 + g.g22)) || !g.invertible() || !is_finite(out.normal_u) || !is_finite(out.normal_v))
     out.normal_u = out.normal_v = Vec3{};
+}
+
+// At a corner the interior point's limit depends on the direction of approach (the patch is
+// only C1 there): no second derivatives (shape_by_differences).
+bool at_corner(const Bary& l) { return !(std::abs(l[0] * l[1] + l[1] * l[2] + l[2] * l[0]) > 1e-300); }
+
+}  // namespace
+
+Png1Surface::ShapeSample Png1Surface::shape(Face f, const std::array<double, 3>& bary) const noexcept {
+  const Patch& p = patches_[f.idx()];
+  const Bary l = bary;
+  if (at_corner(l)) return shape_by_differences(f, bary);
+  // The sample, then II from the second partials' normal components.
+  const PatchJet<2, double> j(p.corner, p.a, p.b, l);
+  ShapeSample out;
+  SurfaceSample& s = out.sample;
+  s.position = j.S;
+  s.du = j.du;
+  s.dv = j.dv;
+  const Vec3 n = cross(s.du, s.dv);
+  const double len = norm(n);
+  s.normal = unit_normal(f, l, s.du, s.dv, n);
+  const auto [L, M, Nn] = j.second_form(s.normal);
+  weingarten(out, len, L, M, Nn);
   return out;
+}
+
+void Png1Surface::shape_pair(Face f, const std::array<double, 3>& l, Face g, const std::array<double, 3>& m,
+                             ShapeSample& at_f, ShapeSample& at_g) const noexcept {
+  if (at_corner(l) || at_corner(m)) {
+    at_f = shape(f, l);
+    at_g = shape(g, m);
+    return;
+  }
+  // Lane 0 is (f, l), lane 1 (g, m).
+  const Patch &p = patches_[f.idx()], &q = patches_[g.idx()];
+  using Jet2 = PatchJet<2, Lanes>;
+  std::array<Vec3x2, 3> corner;
+  Jet2::Rows a, b;
+  for (int i = 0; i < 3; ++i) {
+    corner[i] = pack(p.corner[i], q.corner[i]);
+    for (int k = 0; k < 3; ++k) a[i][k] = pack(p.a[i][k], q.a[i][k]), b[i][k] = pack(p.b[i][k], q.b[i][k]);
+  }
+  const Jet2 j(corner, a, b, {Lanes{l[0], m[0]}, Lanes{l[1], m[1]}, Lanes{l[2], m[2]}});
+  ShapeSample* out[2] = {&at_f, &at_g};
+  const Face face[2] = {f, g};
+  const Bary bary[2] = {l, m};
+  double len[2];
+  for (int i = 0; i < 2; ++i) {
+    SurfaceSample& s = out[i]->sample;
+    s.position = lane(j.S, i);
+    s.du = lane(j.du, i);
+    s.dv = lane(j.dv, i);
+    const Vec3 n = cross(s.du, s.dv);
+    len[i] = norm(n);
+    s.normal = unit_normal(face[i], bary[i], s.du, s.dv, n);
+  }
+  const auto [L, M, Nn] = j.second_form(pack(at_f.sample.normal, at_g.sample.normal));
+  for (int i = 0; i < 2; ++i) weingarten(*out[i], len[i], L[i], M[i], Nn[i]);
 }
 
 Png1Surface::ShapeSample Png1Surface::shape_by_differences(Face f, const std::array<double, 3>& l) const noexcept {

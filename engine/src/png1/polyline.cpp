@@ -149,6 +149,10 @@ void PolylineBuilder::add(Leg& leg, const SurfacePoint& p, bool crossing) const 
 
 bool PolylineBuilder::lay(const SurfacePoint& from, const SurfacePoint& to, std::vector<Face>& faces, Leg& out) {
   trim_chain(faces, from.face, to.face);
+  if (faces.size() == 1) {  // within one face (most fixed steps): no edge to cross
+    add(out, to, false);
+    return true;
+  }
   bridge_vertex_joins(faces);
   // Runs of faces joined through shared edges, split where consecutive faces still share only
   // a vertex (the line then passes through that vertex).
@@ -231,7 +235,8 @@ PolylineBuilder::Placed PolylineBuilder::place_across(const Placed& before, Face
   const int iu = mesh_.corner(previous, two.vertices[0]), iw = mesh_.corner(previous, two.vertices[1]);
   const int io = 3 - iu - iw;
   const Vec3 pu = mesh_.position(two.vertices[0]), pw = mesh_.position(two.vertices[1]);
-  const double ex = before.x[iw] - before.x[iu], ey = before.y[iw] - before.y[iu], len = std::hypot(ex, ey);
+  // Mesh lengths: no overflow or underflow for std::hypot to guard against (and it is slow).
+  const double ex = before.x[iw] - before.x[iu], ey = before.y[iw] - before.y[iu], len = std::sqrt(ex * ex + ey * ey);
   const double ux = ex / len, uy = ey / len;
   // The side of the edge the previous face lies on; the new face goes to the other side.
   const double side = (before.x[io] - before.x[iu]) * -uy + (before.y[io] - before.y[iu]) * ux > 0 ? -1.0 : 1.0;
@@ -267,7 +272,7 @@ bool PolylineBuilder::lay_run(const std::vector<Face>& faces, std::size_t begin,
     const double dx = bx - ax, dy = by - ay, ex = q.x[iw] - q.x[iu], ey = q.y[iw] - q.y[iu];
     const double det = ex * dy - ey * dx;
     double sparam;
-    if (std::abs(det) > tuning_.parallel_sine * std::hypot(ex, ey) * std::hypot(dx, dy)) {
+    if (std::abs(det) > tuning_.parallel_sine * std::sqrt((ex * ex + ey * ey) * (dx * dx + dy * dy))) {
       sparam = ((ax - q.x[iu]) * dy - (ay - q.y[iu]) * dx) / det;
     } else {  // the line runs along the edge: cross it where the segment's midpoint projects
       const double mx = 0.5 * (ax + bx) - q.x[iu], my = 0.5 * (ay + by) - q.y[iu];

@@ -183,7 +183,10 @@ int cubic_roots(const double b[4], double roots[3]) {
       continue;
     }
     if ((plo > 0) == (phi > 0)) continue;
-    double t = 0.5 * (lo + hi);
+    // Newton from the chord's root (regula falsi): the boundary curves are nearly straight, so it
+    // starts close and converges in a few steps; the bracket's middle if it rounds onto an end.
+    double t = lo + (hi - lo) * (plo / (plo - phi));
+    if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
     for (int it = 0; it < 60 && hi - lo > 1e-16; ++it) {
       const double pt = p(t);
       if (pt == 0.0) break;

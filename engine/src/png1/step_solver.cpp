@@ -146,19 +146,23 @@ StepSolver::Status StepSolver::attempt_event(const StepStart& from, const Sectio
                                              const SurfacePoint& exit, double delta, StepResult& out) {
   crossings_.clear();
   out.end = exit;
-  const Status status = integrate(from, plane, bend, delta, false, true, out);
-  if (status != Status::ok || !out.accepted) return status;
   int edge_corner = 0;  // the corner opposite the exit's edge
   for (int k = 0; k < 3; ++k)
     if (exit.bary[k] == 0.0) edge_corner = k;
   const Halfedge h = sections_.mesh().opposite_halfedge(exit.face, edge_corner);
   if (sections_.mesh().is_exterior(HalfedgeMesh::twin(h))) {
+    const Status status = integrate(from, plane, bend, delta, false, true, out);
+    if (status != Status::ok || !out.accepted) return status;
     out.kind = StepResult::Kind::boundary;
     return Status::boundary;
   }
-  out.event = true;
+  // The end and the same point in the face across the edge, where the next step starts: both
+  // shape samples in one evaluation (Png1Surface::shape_pair).
   out.across = map_across_edge(sections_.mesh(), h, exit);
-  out.across_shape = surface_.shape(out.across.face, out.across.bary);
+  surface_.shape_pair(out.end.face, out.end.bary, out.across.face, out.across.bary, out.end_shape, out.across_shape);
+  const Status status = integrate_from_end(from, plane, bend, delta, false, true, out);
+  if (status != Status::ok || !out.accepted) return status;
+  out.event = true;
   // The tangent planes agree across the edge (G1) up to round-off, and differ at a crease.
   out.across_tangent = normalize(tangential_part(out.tangent, out.across_shape.sample.normal));
   if (!is_finite(out.across_tangent) || norm2(out.across_tangent) == 0.0) return Status::failed;
@@ -204,6 +208,11 @@ StepSolver::Status StepSolver::attempt(const StepStart& from, const SectionPlane
 StepSolver::Status StepSolver::integrate(const StepStart& from, const SectionPlane& plane, const Vec3& bend,
                                          double delta, bool straight, bool branch_check, StepResult& out) {
   out.end_shape = surface_.shape(out.end.face, out.end.bary);
+  return integrate_from_end(from, plane, bend, delta, straight, branch_check, out);
+}
+
+StepSolver::Status StepSolver::integrate_from_end(const StepStart& from, const SectionPlane& plane, const Vec3& bend,
+                                                  double delta, bool straight, bool branch_check, StepResult& out) {
   out.accepted = true;
   out.error = 0.0;
   out.event = false;

@@ -95,6 +95,9 @@ class StepSolver {
   // The rest of an attempt once out.end is found: the checks, the integrator and the transport.
   Status integrate(const StepStart& from, const SectionPlane& plane, const Vec3& bend, double delta, bool straight,
                    bool branch_check, StepResult& out);
+  // integrate() once out.end_shape is known too.
+  Status integrate_from_end(const StepStart& from, const SectionPlane& plane, const Vec3& bend, double delta,
+                            bool straight, bool branch_check, StepResult& out);
   // Automatic steps: adds the distance of the step's end from the geodesic's (which leaves the
   // section's plane) to the integrator's error estimate, rejecting and shortening the step when
   // it exceeds the tolerance.

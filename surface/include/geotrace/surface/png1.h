@@ -83,6 +83,11 @@ class Png1Surface {
   // chart step of 1e-5 along two of the face's edge directions, one-sided (second order) where a
   // central stencil would leave the face: truncation ~1e-10 times the normal's third derivative.
   ShapeSample shape(Face f, const std::array<double, 3>& l) const noexcept;
+  // shape() at two points (l in face f, m in face g) at once, in the two lanes of one SIMD
+  // evaluation: the same numbers as two calls, for about the cost of one (two calls where either
+  // point is a corner). An automatic step's end on an edge and the same point across it.
+  void shape_pair(Face f, const std::array<double, 3>& l, Face g, const std::array<double, 3>& m, ShapeSample& at_f,
+                  ShapeSample& at_g) const noexcept;
   // The derivative of the unit normal along tangent vector t at (f, l): the shape operator
   // applied to t, dN/ds in the tangent ODE.
   Vec3 normal_derivative(Face f, const std::array<double, 3>& l, const Vec3& t) const noexcept;
