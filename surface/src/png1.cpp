@@ -504,6 +504,13 @@ int exact_corner(const Bary& l) {
 
 }  // namespace
 
+inline Vec3 Png1Surface::unit_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv,
+                                     const Vec3& n) const noexcept {
+  const double len = norm(n), scale = norm2(du) + norm2(dv);
+  if (len > 1e-14 * scale && std::isfinite(len) && std::isfinite(scale)) return patches_[f.idx()].orientation * (n / len);
+  return degenerate_normal(f, l, du, dv);
+}
+
 SurfaceSample Png1Surface::eval(Face f, const std::array<double, 3>& bary) const noexcept {
   const Patch& p = patches_[f.idx()];
   SurfaceSample out;
@@ -545,11 +552,8 @@ Vec3 plane_normal(const Vec3& a, const Vec3& b) {
 
 }  // namespace
 
-Vec3 Png1Surface::unit_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv,
-                              const Vec3& n) const noexcept {
+Vec3 Png1Surface::degenerate_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv) const noexcept {
   const Patch& p = patches_[f.idx()];
-  const double len = norm(n), scale = norm2(du) + norm2(dv);
-  if (len > 1e-14 * scale && std::isfinite(len) && std::isfinite(scale)) return p.orientation * (n / len);
   // Rescaled (tangent vectors too large or too small to square), then inside the face.
   Vec3 m = plane_normal(du, dv);
   for (const double k : {1e-7, 1e-5, 1e-3}) {
@@ -563,15 +567,6 @@ Vec3 Png1Surface::unit_normal(Face f, const std::array<double, 3>& l, const Vec3
   return norm2(flat) > 0.0 ? p.orientation * flat : Vec3{0.0, 0.0, 1.0};
 }
 
-std::array<Vec3, 4> Png1Surface::edge_curve(Face f, int k) const noexcept {
-  // PatchJet's tangent points at l_v = 0, v the corner opposite the edge: edge 0 -> 1 has
-  // t_01 = B[2][2], t_10 = A[1][0]; edge 1 -> 2 has t_12 = B[0][2], t_21 = A[2][0]; edge 2 -> 0 has
-  // t_20 = B[1][2], t_02 = A[0][0].
-  const Patch& p = patches_[f.idx()];
-  const int next = (k + 1) % 3, after = (k + 2) % 3;
-  return {p.corner[k], p.b[after][2], p.a[next][0], p.corner[next]};
-}
-
 Vec3 Png1Surface::position(Face f, const std::array<double, 3>& bary) const noexcept {
   const Patch& p = patches_[f.idx()];
   return PatchJet<0, double>(p.corner, p.a, p.b, bary).S;
@@ -579,17 +574,27 @@ Vec3 Png1Surface::position(Face f, const std::array<double, 3>& bary) const noex
 
 namespace {
 
+// ShapeSample::chart_u, chart_v from the Gram matrix g of (du, dv): the rows of G^-1 [du dv]^T.
+void set_chart_basis(Png1Surface::ShapeSample& out, const Gram2& g) {
+  const SurfaceSample& s = out.sample;
+  if (!g.invertible()) {
+    out.chart_u = out.chart_v = Vec3{};
+    return;
+  }
+  out.chart_u = (g.g22 * s.du - g.g12 * s.dv) / g.det;
+  out.chart_v = (g.g11 * s.dv - g.g12 * s.du) / g.det;
+}
+
 // A point's shape sample from its sample (position, S_u, S_v, normal), |S_u x S_v| and the second
 // fundamental form II = N . S_ij (L, M, Nn): dN from Weingarten's equations,
 // [N_u N_v] = -[S_u S_v] G^-1 II; zero where the chart is degenerate.
 void weingarten(Png1Surface::ShapeSample& out, double len, double L, double M, double Nn) {
   const SurfaceSample& s = out.sample;
   const Gram2 g(s.du, s.dv);
-  // G^-1 II column by column: the chart coordinates of -N_u and -N_v.
-  const auto [w11, w21] = g.solve(L, M);
-  const auto [w12, w22] = g.solve(M, Nn);
-  out.normal_u = -(w11 * s.du + w21 * s.dv);
-  out.normal_v = -(w12 * s.du + w22 * s.dv);
+  set_chart_basis(out, g);
+  // G^-1 II column by column are the chart coordinates of -N_u and -N_v.
+  out.normal_u = -(L * out.chart_u + M * out.chart_v);
+  out.normal_v = -(M * out.chart_u + Nn * out.chart_v);
   if (!(len > 1e-14 * (g.g11 + g.g22)) || !g.invertible() || !is_finite(out.normal_u) || !is_finite(out.normal_v))
     out.normal_u = out.normal_v = Vec3{};
 }
@@ -689,16 +694,10 @@ Png1Surface::ShapeSample Png1Surface::shape_by_differences(Face f, const std::ar
   if (found < 2) return out;  // unreachable for l in the closed triangle
   // Solve for the chart partials N_u, N_v from the two directional derivatives.
   const double det = chart[0][0] * chart[1][1] - chart[0][1] * chart[1][0];
+  set_chart_basis(out, Gram2(out.sample.du, out.sample.dv));
   out.normal_u = (chart[1][1] * derivative[0] - chart[0][1] * derivative[1]) / det;
   out.normal_v = (chart[0][0] * derivative[1] - chart[1][0] * derivative[0]) / det;
   return out;
-}
-
-Vec3 Png1Surface::ShapeSample::normal_derivative(const Vec3& t) const noexcept {
-  const Gram2 g(sample.du, sample.dv);
-  if (!g.invertible()) return Vec3{};
-  const auto [cu, cv] = g.solve(dot(sample.du, t), dot(sample.dv, t));
-  return cu * normal_u + cv * normal_v;
 }
 
 Vec3 Png1Surface::normal_derivative(Face f, const std::array<double, 3>& l, const Vec3& t) const noexcept {

@@ -74,8 +74,11 @@ class Png1Surface {
   struct ShapeSample {
     SurfaceSample sample;
     Vec3 normal_u, normal_v;
-    // dN(t): t in the chart by least squares against (du, dv), then cu N_u + cv N_v.
-    Vec3 normal_derivative(const Vec3& t) const noexcept;
+    // The dual basis of (du, dv) in the tangent plane: the chart coordinates of a vector t by
+    // least squares are (chart_u . t, chart_v . t); zero where du, dv are (nearly) parallel.
+    Vec3 chart_u, chart_v;
+    // dN(t) = cu N_u + cv N_v, (cu, cv) the chart coordinates of t.
+    Vec3 normal_derivative(const Vec3& t) const noexcept { return dot(chart_u, t) * normal_u + dot(chart_v, t) * normal_v; }
   };
   // N_u, N_v are analytic: from the second partials of the patch (its rational blends
   // differentiated twice). At a corner, where the patch is only C1 and second derivatives depend
@@ -95,7 +98,14 @@ class Png1Surface {
   // The Bezier control points of the boundary curve of face f from corner k to corner k + 1:
   // the patch restricted to that edge is exactly this cubic (its rational blends are constant
   // there), and the face across the edge has the same curve (§3.2).
-  std::array<Vec3, 4> edge_curve(Face f, int k) const noexcept;
+  std::array<Vec3, 4> edge_curve(Face f, int k) const noexcept {
+    // The patch's tangent points at l_v = 0, v the corner opposite the edge: edge 0 -> 1 has
+    // t_01 = B[2][2], t_10 = A[1][0]; edge 1 -> 2 has t_12 = B[0][2], t_21 = A[2][0]; edge 2 -> 0
+    // has t_20 = B[1][2], t_02 = A[0][0].
+    const Patch& p = patches_[f.idx()];
+    const int next = (k + 1) % 3, after = (k + 2) % 3;
+    return {p.corner[k], p.b[after][2], p.a[next][0], p.corner[next]};
+  }
 
   SurfaceKind kind() const noexcept { return kind_; }
   std::size_t face_count() const noexcept { return face_count_; }
@@ -134,6 +144,8 @@ class Png1Surface {
   // or a fold line of a patch over wild normals) its limit from inside the face, approached
   // toward the centroid, else the flat face's normal. Never zero.
   Vec3 unit_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv, const Vec3& n) const noexcept;
+  // unit_normal() where n is too short against du, dv (or they cannot be squared).
+  Vec3 degenerate_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv) const noexcept;
   std::unique_ptr<Patch[], FreePatches> patches_;
   std::size_t face_count_ = 0;
   SurfaceKind kind_ = SurfaceKind::png1;
