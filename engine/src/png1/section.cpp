@@ -204,12 +204,11 @@ int cubic_roots(const double b[4], double roots[3]) {
 
 }  // namespace
 
-bool SectionSolver::exit_point(const SurfacePoint& at, const SectionPlane& plane, SurfacePoint& exit, Vec3& position,
-                               int only_edge) const {
+bool SectionSolver::exit_point(const SurfacePoint& at, const SectionPlane& plane, SurfacePoint& exit,
+                               Vec3& position) const {
   double best = std::numeric_limits<double>::infinity();
   for (int k = 0; k < 3; ++k) {
     const int i = k, j = (k + 1) % 3, o = (k + 2) % 3;
-    if (only_edge >= 0 && k != only_edge) continue;
     if (at.bary[o] == 0.0) continue;  // `at` lies on this edge: the step starts from it
     // On the edge from corner i to corner j the patch is the cubic Bezier curve of the boundary
     // (§3.2), so (S - x) . b is a cubic whose Bernstein coefficients are its control points'.

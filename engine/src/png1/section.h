@@ -69,9 +69,7 @@ class SectionSolver {
   // point of the face's boundary curves in `plane` ahead of plane.x (along plane.t) nearest to
   // it, on an edge `at` does not lie on, as a point of the face with its position. False if there
   // is none, or it lies within Tuning::vertex of a corner (the step then passes the vertex).
-  // `only_edge` >= 0: that edge (k: from corner k to corner k + 1) only.
-  bool exit_point(const SurfacePoint& at, const SectionPlane& plane, SurfacePoint& exit, Vec3& position,
-                  int only_edge = -1) const;
+  bool exit_point(const SurfacePoint& at, const SectionPlane& plane, SurfacePoint& exit, Vec3& position) const;
 
   // False if the normal turns by more than 120 degrees from n to n_end over a step whose walk
   // crossed `crossings` (their twisted edges flip the normal's sign): the section's point is on

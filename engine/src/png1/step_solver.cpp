@@ -63,17 +63,6 @@ StepResult StepSolver::step(const StepStart& from, double delta) {
   return fallback_walk(from, full_length);
 }
 
-namespace {
-
-// The edge (k: from corner k to corner k + 1) a point of a face's boundary with one zero
-// barycentric lies on.
-int edge_of(const SurfacePoint& p) {
-  for (int k = 0; k < 3; ++k)
-    if (p.bary[(k + 2) % 3] == 0.0) return k;
-  return -1;
-}
-
-}  // namespace
 
 StepResult StepSolver::step_automatic(const StepStart& from, double wanted) {
   const Vec3 n = from.shape.sample.normal;
@@ -101,11 +90,11 @@ StepResult StepSolver::step_automatic(const StepStart& from, double wanted) {
   if (sections_.exit_point(from.at, plane, exit, exit_position)) {
     exit_arc = section_arc(norm(exit_position - plane.x), norm2(bend), tuning_.chord_shortening);
     // Once more in the plane shifted for that length (its shift changes the exit at fourth order).
-    // The shift is at most Tuning::lift_fraction of the step: it moves the exit along its edge,
-    // which is searched first (the others only if the exit left it).
+    // Every edge is searched again: near a corner the shifted plane may leave by another edge
+    // first (searching the unshifted exit's edge first doubled the torus's end error at 1e-7 h in
+    // bench_paper, 1.45e-6 -> 2.71e-6).
     const SectionPlane exit_plane = shifted(exit_arc);
-    if (exit_plane.offset != 0.0 && (sections_.exit_point(from.at, exit_plane, exit, exit_position, edge_of(exit)) ||
-                                     sections_.exit_point(from.at, exit_plane, exit, exit_position)))
+    if (exit_plane.offset != 0.0 && sections_.exit_point(from.at, exit_plane, exit, exit_position))
       exit_arc = section_arc(norm(exit_position - plane.x), norm2(bend), tuning_.chord_shortening);
   }
   // An exit within round-off of the start (a step that ended just short of the edge) is still an
