@@ -2,6 +2,10 @@ add_executable(bench_surface bench_surface.cpp)
 target_link_libraries(bench_surface PRIVATE geotrace_engine geotrace_testing nlohmann_json::nlohmann_json geotrace_warnings)
 set_target_properties(bench_surface PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+add_executable(bench_normals bench_normals.cpp)
+target_link_libraries(bench_normals PRIVATE geotrace_engine geotrace_testing nlohmann_json::nlohmann_json geotrace_warnings)
+set_target_properties(bench_normals PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
 add_executable(bench_batch bench_batch.cpp)
 target_link_libraries(bench_batch PRIVATE geotrace_engine geotrace_formats geotrace_testing nlohmann_json::nlohmann_json geotrace_warnings)
 set_target_properties(bench_batch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

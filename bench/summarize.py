@@ -384,6 +384,34 @@ def other_benchmarks(results):
                 r["format"], js(round(r["bytes_per_path"])), fixed(r["time_s_1_thread"], 2), fixed(r["time_s_2_threads"], 2),
                 num(r["speedup_2_threads"]), fixed(r["format_s_1_thread"], 2), fixed(r["serial_write_s_1_thread"], 2),
                 "yes" if r["same_bytes_on_1_and_2_threads"] else "NO")
+    if os.path.exists(os.path.join(results, "normals.json")):
+        b = read(results, "normals.json")
+        s += ("\n## bench_normals (normals.json)\n\nMean distance of M-hat from the smooth surface (7 points per face) "
+              "over exact, Voronoi and fitted normals.\n\n| mesh | faces | exact | Voronoi | fitted | fitted / exact "
+              "| fallbacks |\n|---|---|---|---|---|---|---|\n")
+        for r in b["accuracy"]:
+            s += "| %s | %s | %s | %s | %s | %s | %s |\n" % (r["mesh"], js(r["faces"]), num(r["exact"]), num(r["voronoi"]),
+                                                        num(r["fitted"]), num(r["fitted_over_exact"]), js(r["fit_fallbacks"]))
+        d = b["sphere_h16_deviation"]
+        s += ("\nBare 642-vertex sphere, the paper's workload at h/16: mean deviation from the great circles %s (exact "
+              "normals %s, Voronoi %s; target %s).\n" % (num(d["fitted"]), num(d["exact"]), num(d["voronoi"]),
+                                                         num(d["target_fitted"])))
+        c = b["cost"]
+        s += ("\nCost on the %s (%s faces): Voronoi %s s on 1 thread, %s s on 2; fitted %s s on 1, %s s on 2 (target %s s "
+              "on 2).\n" % (c["mesh"], js(c["faces"]), fixed(c["voronoi_s_1_thread"], 3), fixed(c["voronoi_s_2_threads"], 3),
+                            fixed(c["fitted_s_1_thread"], 3), fixed(c["fitted_s_2_threads"], 3),
+                            num(c["target_fitted_s_2_threads"])))
+        s += ("\n| real mesh | vertices | mean / p99 / max turn from Voronoi (deg) | fit fallbacks (crease, folded, "
+              "deviates) | fallback steps Voronoi, fitted | mean end-point gap (h) |\n|---|---|---|---|---|---|\n")
+        for r in b["real_meshes"]:
+            if "error" in r:
+                s += "| %s | %s | | | | |\n" % (r["mesh"], r["error"])
+                continue
+            f = r["fit_fallback_reasons"]
+            s += "| %s | %s | %s / %s / %s | %s (%s, %s, %s) | %s, %s | %s |\n" % (
+                r["mesh"], js(r["vertices"]), fixed(r["angle_mean_deg"], 2), fixed(r["angle_p99_deg"], 1),
+                fixed(r["angle_max_deg"], 1), js(r["fit_fallbacks"]), js(f["crease"]), js(f["folded"]), js(f["deviates"]),
+                js(r["fallback_steps_voronoi"]), js(r["fallback_steps_fitted"]), fixed(r["mean_end_gap_h"], 3))
     if os.path.exists(os.path.join(results, "python.json")):
         b = read(results, "python.json")
         s += ("\n## bench_python.py (python.json)\n\n%s; best of %s, load average %s.\n\n| call | method | step | threads "

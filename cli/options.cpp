@@ -44,7 +44,7 @@ int report(const char* kind, std::string message, int code) {
 
 void MeshArguments::add_to(CLI::App& app) {
   app.add_option("MESH", path, "Mesh file (.obj, .ply, .off)")->required();
-  app.add_option("--normals", normals, "Vertex normals: auto (the file's when complete), file, voronoi")
+  app.add_option("--normals", normals, "Vertex normals: auto (the file's when complete, else fitted), file, voronoi, fitted (a cubic fitted to each vertex's two-ring)")
       ->capture_default_str()
       ->check(is_name_of<NormalSource>());
   app.add_option("--surface", surface, "Smooth surface over the mesh: png1 (G1) or pn (plain PN triangles, C0)")

@@ -10,6 +10,7 @@ add_library(geotrace_mesh
   src/build.cpp
   src/huge_pages.cpp
   src/normals.cpp
+  src/normal_fit.cpp
   src/stats.cpp
   src/generators.cpp
   src/generated.cpp

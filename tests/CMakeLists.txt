@@ -9,6 +9,7 @@ add_executable(geotrace_tests
   test_io_obj_fast.cpp
   test_io_ply_off.cpp
   test_normals.cpp
+  test_normal_fit.cpp
   test_real_meshes.cpp
   test_accel.cpp
   test_cli.cpp

@@ -466,7 +466,7 @@ TEST_CASE("bad input: unknown commands, options, methods and values are usage er
   check_cli("frobnicate " + mesh, 2, "unknown command 'frobnicate' (expected info, eval, trace");
   check_cli("info", 2, "MESH is required");
   check_cli("info " + mesh + " --bogus", 2, "--bogus");
-  check_cli("info " + mesh + " --normals smooth", 2, "--normals: smooth not in {auto,file,voronoi}");
+  check_cli("info " + mesh + " --normals smooth", 2, "--normals: smooth not in {auto,file,voronoi,fitted}");
   check_cli("eval " + mesh + " --surface bezier --at f:0:1,0,0", 2, "--surface");
   check_cli_out(t + " --bogus", 2, "--bogus");
   check_cli_out(t + " --method magic", 2, "--method: magic not in {png1,straightest}");

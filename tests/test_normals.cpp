@@ -141,19 +141,19 @@ TEST_CASE("on a Moebius strip each corner normal agrees with its own face, and a
   }
 }
 
-TEST_CASE("--normals auto takes complete file normals, else Voronoi, --normals file without them is an error") {
+TEST_CASE("--normals auto takes complete file normals, else fitted ones, --normals file without them is an error") {
   const TriangleSoup soup = make_icosphere(1);
   const BuiltMesh b = build_checked(soup);
   CHECK(compute_corner_normals(b.mesh, soup.corner_normals, NormalSource::automatic, "x").source == NormalSource::file);
-  CHECK(compute_corner_normals(b.mesh, {}, NormalSource::automatic, "x").source == NormalSource::voronoi);
+  CHECK(compute_corner_normals(b.mesh, {}, NormalSource::automatic, "x").source == NormalSource::fitted);
   std::vector<Vec3> partial = soup.corner_normals;
   partial[4] = Vec3{};
-  CHECK(compute_corner_normals(b.mesh, partial, NormalSource::automatic, "x").source == NormalSource::voronoi);
+  CHECK(compute_corner_normals(b.mesh, partial, NormalSource::automatic, "x").source == NormalSource::fitted);
   // Faceted normals (one per face, as in bunny.obj) are not vertex normals: auto ignores them.
   std::vector<Vec3> faceted;
   for (std::size_t f = 0; f < b.mesh.face_count(); ++f)
     for (int i = 0; i < 3; ++i) faceted.push_back(b.mesh.face_normal(Face{std::uint32_t(f)}));
-  CHECK(compute_corner_normals(b.mesh, faceted, NormalSource::automatic, "x").source == NormalSource::voronoi);
+  CHECK(compute_corner_normals(b.mesh, faceted, NormalSource::automatic, "x").source == NormalSource::fitted);
   CHECK(compute_corner_normals(b.mesh, faceted, NormalSource::file, "x").source == NormalSource::file);
   CHECK_THROWS_WITH_AS(compute_corner_normals(b.mesh, {}, NormalSource::file, "x.obj"),
                        "x.obj: normals = NormalSource::file, but the file has no normals", InputError);

@@ -325,14 +325,19 @@ TEST_CASE("the walk fallback: never on regular surfaces, and it carries paths th
   for (const Case& c : cases) {
     CAPTURE(std::string(c.mesh));
     CAPTURE(std::string(c.seed));
-    const Model m = load_model(test::shared_mesh(c.mesh), {.split_nonmanifold = true});
-    const SurfacePoint p = resolve_seed(m, parse_seed(c.seed));
-    const PathRequest request{Method::png1, p, direction_at_angle(m, p, c.angle),
-                              {.length = c.length, .step = Step::absolute(c.step), .adaptive = c.adaptive, .max_steps = 1000}};
-    const MeshStats st = compute_stats(m.mesh());
-    GeodesicPath path;
-    CHECK(trace_and_check(m, request, norm(st.bbox_max - st.bbox_min), &path) == 0);
-    CHECK(path.fallback_steps <= c.max_fallbacks);
+    // The cases were found over the Voronoi normals that `auto` gave these files then; over the
+    // fitted normals it gives now they trace validly too, with a few more walks on wingnut's thin
+    // wing (its two-ring reaches across the wing).
+    for (const NormalSource normals : {NormalSource::voronoi, NormalSource::automatic}) {
+      const Model m = load_model(test::shared_mesh(c.mesh), {.normals = normals, .split_nonmanifold = true});
+      const SurfacePoint p = resolve_seed(m, parse_seed(c.seed));
+      const PathRequest request{Method::png1, p, direction_at_angle(m, p, c.angle),
+                                {.length = c.length, .step = Step::absolute(c.step), .adaptive = c.adaptive, .max_steps = 1000}};
+      const MeshStats st = compute_stats(m.mesh());
+      GeodesicPath path;
+      CHECK(trace_and_check(m, request, norm(st.bbox_max - st.bbox_min), &path) == 0);
+      CHECK(path.fallback_steps <= (normals == NormalSource::voronoi ? c.max_fallbacks : c.max_fallbacks + 5));
+    }
   }
   // Steps of 1.7h on the Klein bottle's tight neck: Newton met the plane on the tube's far side
   // (a solution more than delta / 2 from the predicted point is refused and the step halved).

@@ -11,6 +11,14 @@ namespace geotrace {
 
 namespace {
 
+// How many vertices kept their Voronoi normal for each reason (normal_fit.h), the reasons by name.
+nlohmann::json fit_fallback_counts(const CornerNormals& normals) {
+  nlohmann::json reasons = nlohmann::json::object();
+  for (std::size_t k = 1; k < fit_fallback_reasons; ++k)
+    reasons[to_string(FitFallback(k))] = normals.fit_fallbacks[k];
+  return reasons;
+}
+
 nlohmann::json info_document(const Model& model) {
   const MeshStats s = compute_stats(model.mesh());
   nlohmann::json components = nlohmann::json::array();
@@ -47,6 +55,8 @@ nlohmann::json info_document(const Model& model) {
       {"normals", to_string(model.normals().source)},
       {"file_has_normals", model.file_has_normals()},
       {"normal_fallback_corners", model.normals().fallback_corners},
+      {"normal_fit_fallbacks", model.normals().fit_fallback_vertices()},
+      {"normal_fit_fallback_reasons", fit_fallback_counts(model.normals())},
       {"surface", to_string(model.surface().kind())},
       {"folded_corners", model.surface().folded_corners()},
       {"crease_edges", model.surface().crease_edges()},
@@ -90,6 +100,7 @@ std::string info_text(const Model& model) {
   row("faces flipped") << model.report().faces_flipped << "\n";
   row("normals") << to_string(model.normals().source);
   if (model.normals().fallback_corners > 0) o << " (" << model.normals().fallback_corners << " corners use the face normal)";
+  if (model.normals().fit_fallback_vertices() > 0) o << " (" << model.normals().fit_fallback_vertices() << " vertices keep the Voronoi normal)";
   o << "\n";
   row("surface") << to_string(model.surface().kind()) << " (" << model.surface().folded_corners()
                   << " folded corners use the face normal, " << model.surface().crease_edges() << " crease edges)\n";

@@ -1,6 +1,7 @@
 #include "geotrace/mesh/normals.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -8,8 +9,10 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 
 #include "geotrace/mesh/errors.h"
+#include "geotrace/mesh/normal_fit.h"
 #include "huge_pages.h"
 
 namespace geotrace {
@@ -82,7 +85,7 @@ NormalSource resolve_source(const HalfedgeMesh& mesh, std::span<const Vec3> file
   if (source == NormalSource::automatic)
     source = all_corners_have_normals(file_normals, 3 * nf) && normals_are_per_vertex(mesh, file_normals)
                  ? NormalSource::file
-                 : NormalSource::voronoi;
+                 : NormalSource::fitted;
   if (source == NormalSource::file && !all_corners_have_normals(file_normals, 3 * nf)) {
     if (file_normals.empty()) throw InputError(source_name + ": " + std::string(kFileNormalsOption) + ", but the file has no normals");
     for (std::size_t c = 0; c < 3 * nf; ++c)
@@ -96,40 +99,76 @@ NormalSource resolve_source(const HalfedgeMesh& mesh, std::span<const Vec3> file
   return source;
 }
 
-// Calls emit(c, n) with the normal n of each corner c of v. Walks the fan: sigma = -1 for faces
-// wound against the fan's start face. The fan's reference normal R (in the start face's sense)
-// is the area-weighted sum of sigma * n_f. Returns whether the fan cancels (|R| tiny against its
-// area).
-template <class Emit>
-bool vertex_corner_normals(const HalfedgeMesh& mesh, Vertex v, const std::vector<double>& areas,
-                           std::span<const Vec3> file_normals, NormalSource source, Emit&& emit) {
-  Vec3 reference;
+// The fan's reference normal R of v (in its start face's sense): the area-weighted sum of
+// sigma * n_f, sigma = -1 for faces wound against the start face; and whether the fan cancels
+// (|R| tiny against its area), where it gives no vertex normal.
+struct FanReference {
+  Vec3 sum;
+  bool degenerate = false;
+};
+
+FanReference fan_reference(const HalfedgeMesh& mesh, Vertex v, const std::vector<double>& areas) {
+  FanReference r;
   double area_sum = 0.0;
   for (const Dart d : mesh.faces_around(v)) {
     const Face f = mesh.face(d.h);
     const double a = areas[3 * f.idx() + mesh.corner_index(d.h)];
-    reference += (d.flipped ? -a : a) * mesh.face_normal(f);
+    r.sum += (d.flipped ? -a : a) * mesh.face_normal(f);
     area_sum += a;
   }
-  // Cancelling fans have no usable vertex normal.
-  const bool degenerate = !(norm(reference) > 1e-12 * area_sum);
-  const Vec3 vertex_normal = normalize(reference);
+  r.degenerate = !(norm(r.sum) > 1e-12 * area_sum);
+  return r;
+}
+
+// Calls emit(c, n) with the normal n of each corner c of v: the vertex normal (`fitted`, if not
+// zero, else the Voronoi average R / |R|) times sigma, or the file's oriented like the fan.
+// Returns whether the fan cancels.
+template <class Emit>
+bool vertex_corner_normals(const HalfedgeMesh& mesh, Vertex v, const std::vector<double>& areas,
+                           std::span<const Vec3> file_normals, NormalSource source, const Vec3& fitted, Emit&& emit) {
+  const FanReference reference = fan_reference(mesh, v, areas);
+  const bool degenerate = reference.degenerate;
+  const Vec3 vertex_normal = fitted != Vec3{} ? fitted : normalize(reference.sum);
   for (const Dart d : mesh.faces_around(v)) {
     const Face f = mesh.face(d.h);
     const std::size_t c = 3 * f.idx() + mesh.corner_index(d.h);
     const double sigma = d.flipped ? -1.0 : 1.0;
     Vec3 n;
-    if (source == NormalSource::voronoi) {
+    if (source != NormalSource::file) {
       n = degenerate ? mesh.face_normal(f) : sigma * vertex_normal;
     } else {
       n = direction(file_normals[c]);
       // Orient like the fan (like the face itself where the fan gives no direction).
-      const double agree = degenerate ? dot(n, mesh.face_normal(f)) : sigma * dot(n, reference);
+      const double agree = degenerate ? dot(n, mesh.face_normal(f)) : sigma * dot(n, reference.sum);
       if (agree < 0.0) n = -n;
     }
     emit(c, n);
   }
   return degenerate;
+}
+
+// The fitted normal of every vertex, in its fan's sense (normal_fit.h); zero where the fit does
+// not hold or the fan cancels, each such vertex counted in `fallbacks` by reason.
+std::vector<Vec3> fitted_vertex_normals(const HalfedgeMesh& mesh, const std::vector<double>& areas,
+                                        std::array<std::size_t, fit_fallback_reasons>& fallbacks) {
+  const std::size_t nv = mesh.vertex_count();
+  std::vector<Vec3> fitted(nv);
+  std::vector<FitFallback> why(nv, FitFallback::none);
+  const VertexRings rings(mesh);
+  tbb::enumerable_thread_specific<NormalFitter> fitters([&] { return NormalFitter(mesh, rings); });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const tbb::blocked_range<std::size_t>& r) {
+    NormalFitter& fitter = fitters.local();
+    for (std::size_t vi = r.begin(); vi != r.end(); ++vi) {
+      const Vertex v{std::uint32_t(vi)};
+      if (!mesh.is_referenced(v)) continue;
+      const FanReference reference = fan_reference(mesh, v, areas);
+      if (reference.degenerate) continue;  // counted as the Voronoi normals' fallback corners
+      if (const std::optional<Vec3> n = fitter.fit(v, normalize(reference.sum), why[vi])) fitted[vi] = *n;
+    }
+  });
+  for (const FitFallback w : why) ++fallbacks[std::size_t(w)];
+  fallbacks[std::size_t(FitFallback::none)] = 0;
+  return fitted;
 }
 
 // Equal in every bit (so -0.0 and 0.0 differ): a corner shares its vertex's entry only when
@@ -145,6 +184,12 @@ struct NormalInputs {
   std::vector<double> areas;
   std::span<const Vec3> file_normals;
   NormalSource source;
+  std::vector<Vec3> fitted;  // per vertex with NormalSource::fitted, else empty
+
+  const Vec3& fitted_at(Vertex v) const {
+    static const Vec3 none{};
+    return fitted.empty() ? none : fitted[v.idx()];
+  }
 };
 
 // First pass, per vertex: its entry (the first corner's normal) and the corners that share it;
@@ -152,7 +197,7 @@ struct NormalInputs {
 std::uint32_t share_vertex_normal(const NormalInputs& in, Vertex v, CornerNormals& out, bool& degenerate) {
   std::uint32_t differing = 0;
   bool first = true;
-  degenerate = vertex_corner_normals(in.mesh, v, in.areas, in.file_normals, in.source, [&](std::size_t c, const Vec3& n) {
+  degenerate = vertex_corner_normals(in.mesh, v, in.areas, in.file_normals, in.source, in.fitted_at(v), [&](std::size_t c, const Vec3& n) {
     if (first) out.values[v.idx()] = n, first = false;
     if (same_bits(n, out.values[v.idx()]))
       out.index[c] = v.idx();
@@ -165,7 +210,7 @@ std::uint32_t share_vertex_normal(const NormalInputs& in, Vertex v, CornerNormal
 // Second pass, for a vertex with differing corners: their normals from values[slot] on, in fan
 // order (the same order and values as the first pass computed).
 void store_differing_corners(const NormalInputs& in, Vertex v, std::uint32_t slot, CornerNormals& out) {
-  vertex_corner_normals(in.mesh, v, in.areas, in.file_normals, in.source, [&](std::size_t c, const Vec3& n) {
+  vertex_corner_normals(in.mesh, v, in.areas, in.file_normals, in.source, in.fitted_at(v), [&](std::size_t c, const Vec3& n) {
     if (same_bits(n, out.values[v.idx()])) return;
     out.values[slot] = n;
     out.index[c] = slot++;
@@ -178,7 +223,8 @@ CornerNormals compute_corner_normals(const HalfedgeMesh& mesh, std::span<const V
                                      NormalSource source, const std::string& source_name) {
   CornerNormals out;
   out.source = resolve_source(mesh, file_normals, source, source_name);
-  const NormalInputs in{mesh, mixed_voronoi_corner_areas(mesh), file_normals, out.source};
+  NormalInputs in{mesh, mixed_voronoi_corner_areas(mesh), file_normals, out.source, {}};
+  if (out.source == NormalSource::fitted) in.fitted = fitted_vertex_normals(mesh, in.areas, out.fit_fallbacks);
   const std::size_t nv = mesh.vertex_count();
   out.index = detail::huge_vector<std::uint32_t>(3 * mesh.face_count());
   out.values = detail::huge_vector<Vec3>(nv);
@@ -188,7 +234,7 @@ CornerNormals compute_corner_normals(const HalfedgeMesh& mesh, std::span<const V
     for (std::size_t v = r.begin(); v != r.end(); ++v) {
       bool degenerate = false;
       differing[v] = share_vertex_normal(in, Vertex{std::uint32_t(v)}, out, degenerate);
-      fallback[v] = degenerate && out.source == NormalSource::voronoi;
+      fallback[v] = degenerate && out.source != NormalSource::file;
     }
   });
   // Each vertex's differing corners get consecutive entries after the per-vertex ones, vertex by

@@ -16,8 +16,8 @@ class Model:
     (corner order kept, face ids are row numbers), N optional (n, 3) vertex normals. A float64
     C-order V and a uint32 C-order F are read in place, other dtypes converted.
 
-    normals: "auto" (the file's or N's normals where every corner has one, else area-weighted
-    Voronoi normals), "file" or "voronoi". normalize: map into [-1, 1]^3. split_nonmanifold:
+    normals: "auto" (the file's or N's normals where every corner has one, else normals fitted
+    to each vertex's two-ring), "file", "voronoi" (area-weighted averages) or "fitted". normalize: map into [-1, 1]^3. split_nonmanifold:
     split non-manifold vertices instead of refusing them. surface: "png1" or "pn" (plain PN
     triangles, for comparison). edge_plane: "corners" or "faces" (docs/mathematics.md §3.3).
     """

@@ -69,14 +69,16 @@ def test_arrays_and_file_give_the_same_model(sphere, tmp_path):
         assert np.abs(pa.curve(i)[-1] - pb.curve(i)[-1]).max() < 1e-12  # measured 2.2e-16
 
 
-def test_without_normals_voronoi_is_worse(sphere):
+def test_without_normals_fitted_ones_match_exact_and_voronoi_is_worse(sphere):
     V, F, N, seeds = sphere
-    exact = geotrace.Model(V, F, N)
-    bare = geotrace.Model(V, F)
-    assert exact.info()["normals"] == "file" and bare.info()["normals"] == "voronoi"
-    pe, _ = deviations(exact.trace(seeds, length=L, n_directions=12), V, seeds, True)
-    pb, _ = deviations(bare.trace(seeds, length=L, n_directions=12), V, seeds, True)
-    assert pb.mean() > 3 * pe.mean()  # measured 3.1e-4 against 7.4e-6
+    exact, bare, voronoi = geotrace.Model(V, F, N), geotrace.Model(V, F), geotrace.Model(V, F, normals="voronoi")
+    assert exact.info()["normals"] == "file" and bare.info()["normals"] == "fitted"
+    assert voronoi.info()["normals"] == "voronoi"
+    pe, pb, pv = (deviations(m.trace(seeds, length=L, n_directions=12), V, seeds, True)[0] for m in (exact, bare, voronoi))
+    # measured 1.9e-5 against exact normals' 7.4e-6 (issue 15's bound for this sphere: 3e-5),
+    # Voronoi normals 3.1e-4
+    assert pb.mean() < 3e-5 and pb.mean() < 4 * pe.mean()
+    assert pv.mean() > 10 * pb.mean()
 
 
 def test_expmap_radius_is_the_geodesic_distance(sphere):

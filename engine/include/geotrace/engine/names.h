@@ -44,8 +44,10 @@ struct EnumTable<Termination> {
 };
 template <>
 struct EnumTable<NormalSource> {
-  static constexpr std::array<EnumName<NormalSource>, 3> entries{
-      {{NormalSource::automatic, "auto"}, {NormalSource::file, "file"}, {NormalSource::voronoi, "voronoi"}}};
+  static constexpr std::array<EnumName<NormalSource>, 4> entries{{{NormalSource::automatic, "auto"},
+                                                                  {NormalSource::file, "file"},
+                                                                  {NormalSource::voronoi, "voronoi"},
+                                                                  {NormalSource::fitted, "fitted"}}};
 };
 template <>
 struct EnumTable<SurfaceKind> {
@@ -81,7 +83,7 @@ std::vector<std::string> enum_names() {
   return names;
 }
 
-// "auto", "file" or "voronoi" (the table above); throws InputError naming the choices otherwise.
+// "auto", "file", "voronoi" or "fitted" (the table above); throws InputError naming the choices otherwise.
 NormalSource parse_normal_source(const std::string& name);
 
 // The name of a value; to_string(Termination) is declared with its enum in path.h.

@@ -1,7 +1,9 @@
-// Per-corner vertex normals: mixed-Voronoi-area weighted (Meyer, Desbrun, Schroeder, Barr 2003)
-// or the file's, oriented per face corner so that they also make sense on non-orientable meshes.
+// Per-corner vertex normals: fitted to the two-ring (normal_fit.h), mixed-Voronoi-area weighted
+// (Meyer, Desbrun, Schroeder, Barr 2003) or the file's, oriented per face corner so that they also
+// make sense on non-orientable meshes.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -10,22 +12,25 @@
 #include <vector>
 
 #include "geotrace/mesh/halfedge_mesh.h"
+#include "geotrace/mesh/normal_fit.h"
 
 namespace geotrace {
 
 enum class NormalSource {
   automatic,  // the file's normals when they are vertex normals (every corner has one, all
-              // corners of a vertex parallel), else voronoi: faceted per-face normals, as some
+              // corners of a vertex parallel), else fitted: faceted per-face normals, as some
               // OBJ files carry, would make the smooth surface flat
   file,       // the file's normals; an error if any corner lacks one
   voronoi,    // mixed-Voronoi-area weighted average of the face normals
+  fitted,     // a cubic height function fitted to each vertex's two-ring (normal_fit.h): third-order
+              // normals, so M-hat is as accurate as over exact ones; voronoi where no fit holds
 };
 
 // How errors about NormalSource::file name it; a front end that names the option otherwise
 // replaces this text.
 inline constexpr std::string_view kFileNormalsOption = "normals = NormalSource::file";
 
-// Its names ("auto", "file", "voronoi") and parse_normal_source are in geotrace/engine/names.h.
+// Its names ("auto", "file", "voronoi", "fitted") and parse_normal_source are in geotrace/engine/names.h.
 
 struct CornerNormals {
   // Unit normals, three per face in the face's input corner order, each oriented to agree with
@@ -35,10 +40,17 @@ struct CornerNormals {
   const Vec3& at(Face f, int corner) const noexcept { return values[index[3 * f.idx() + corner]]; }
   std::size_t corner_count() const noexcept { return index.size(); }
 
-  NormalSource source = NormalSource::voronoi;  // what was used: file or voronoi
+  NormalSource source = NormalSource::voronoi;  // what was used: file, voronoi or fitted
   // Corners whose vertex normal was degenerate (the fan's weighted normals cancel); they carry
   // their face normal instead.
   std::size_t fallback_corners = 0;
+  // fitted: the vertices that kept their Voronoi normal, by FitFallback reason (index 0 unused).
+  std::array<std::size_t, fit_fallback_reasons> fit_fallbacks{};
+  std::size_t fit_fallback_vertices() const noexcept {
+    std::size_t n = 0;
+    for (const std::size_t k : fit_fallbacks) n += k;
+    return n;
+  }
 
   // The storage: corner 3 * face + i has the normal values[index[3 * face + i]]. values holds one
   // normal per vertex (its first corner's in fan order; unused where no face uses the vertex),
