@@ -87,7 +87,7 @@ double normals_seconds(const HalfedgeMesh& mesh, NormalSource source, int thread
     const auto t0 = std::chrono::steady_clock::now();
     const CornerNormals n = compute_corner_normals(mesh, {}, source, "");
     best = std::min(best, seconds_since(t0));
-    if (n.normals.size() != 3 * mesh.face_count()) std::abort();
+    if (n.corner_count() != 3 * mesh.face_count()) std::abort();
   }
   return best;
 }
