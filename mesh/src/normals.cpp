@@ -126,9 +126,12 @@ FanReference fan_reference(const HalfedgeMesh& mesh, Vertex v, const std::vector
 template <class Emit>
 bool vertex_corner_normals(const HalfedgeMesh& mesh, Vertex v, const std::vector<double>& areas,
                            std::span<const Vec3> file_normals, NormalSource source, const Vec3& fitted, Emit&& emit) {
-  const FanReference reference = fan_reference(mesh, v, areas);
+  // A fitted normal needs no reference: its fan was not degenerate (fitted_vertex_normals skips
+  // those) and it is already oriented like the fan.
+  const bool use_fit = fitted != Vec3{};
+  const FanReference reference = use_fit ? FanReference{} : fan_reference(mesh, v, areas);
   const bool degenerate = reference.degenerate;
-  const Vec3 vertex_normal = fitted != Vec3{} ? fitted : normalize(reference.sum);
+  const Vec3 vertex_normal = use_fit ? fitted : normalize(reference.sum);
   for (const Dart d : mesh.faces_around(v)) {
     const Face f = mesh.face(d.h);
     const std::size_t c = 3 * f.idx() + mesh.corner_index(d.h);
