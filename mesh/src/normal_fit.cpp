@@ -6,7 +6,6 @@
 #include <numbers>
 
 #include <tbb/blocked_range.h>
-#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 namespace geotrace {
@@ -83,24 +82,25 @@ void ring_of(const HalfedgeMesh& mesh, Vertex v, std::vector<std::uint32_t>& out
 }  // namespace
 
 VertexRings::VertexRings(const HalfedgeMesh& mesh) : offsets_(mesh.vertex_count() + 1, 0) {
-  const std::size_t nv = mesh.vertex_count();
-  tbb::enumerable_thread_specific<std::vector<std::uint32_t>> scratch;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const tbb::blocked_range<std::size_t>& r) {
-    std::vector<std::uint32_t>& ring = scratch.local();
-    for (std::size_t v = r.begin(); v != r.end(); ++v) {
+  // One walk per vertex: each block of vertices gathers its rings into a part of its own, then
+  // the parts are copied into place (the same layout for any thread count).
+  constexpr std::size_t block = 4096;
+  const std::size_t nv = mesh.vertex_count(), blocks = (nv + block - 1) / block;
+  std::vector<std::vector<std::uint32_t>> parts(blocks);
+  tbb::parallel_for(std::size_t(0), blocks, [&](std::size_t b) {
+    std::vector<std::uint32_t> ring;
+    std::vector<std::uint32_t>& part = parts[b];
+    part.reserve(7 * block);
+    for (std::size_t v = b * block; v < std::min(nv, (b + 1) * block); ++v) {
       ring_of(mesh, Vertex{std::uint32_t(v)}, ring);
       offsets_[v + 1] = std::uint32_t(ring.size());
+      part.insert(part.end(), ring.begin(), ring.end());
     }
   });
   for (std::size_t v = 0; v < nv; ++v) offsets_[v + 1] += offsets_[v];
   neighbours_.resize(offsets_[nv]);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const tbb::blocked_range<std::size_t>& r) {
-    std::vector<std::uint32_t>& ring = scratch.local();
-    for (std::size_t v = r.begin(); v != r.end(); ++v) {
-      ring_of(mesh, Vertex{std::uint32_t(v)}, ring);
-      std::copy(ring.begin(), ring.end(), neighbours_.begin() + offsets_[v]);
-    }
-  });
+  tbb::parallel_for(std::size_t(0), blocks,
+                    [&](std::size_t b) { std::copy(parts[b].begin(), parts[b].end(), neighbours_.begin() + offsets_[b * block]); });
 }
 
 NormalFitter::NormalFitter(const HalfedgeMesh& mesh, const VertexRings& rings)
