@@ -140,6 +140,15 @@ py::array expmap(const ModelPtr& model, const py::handle& seed, double radius, i
   return uv;
 }
 
+// A Python face id as face_point takes it: ids that do not fit in 32 bits (negative ones too) are
+// out of range of any mesh, the rest face_point checks against the model. `name` names it.
+std::uint32_t face_id(const Model& model, std::int64_t f, const char* name) {
+  if (f < 0 || f > std::numeric_limits<std::uint32_t>::max())
+    throw InputError(std::string(name) + " " + std::to_string(f) + " out of range (the mesh has " +
+                     std::to_string(model.mesh().face_count()) + " faces)");
+  return std::uint32_t(f);
+}
+
 py::tuple evaluate(const ModelPtr& model, const py::handle& faces, const py::handle& bary) {
   const std::vector<std::int64_t> f = integer_ids(faces, "faces");
   const Rows b = float_rows(bary, "bary", true);
@@ -153,9 +162,7 @@ py::tuple evaluate(const ModelPtr& model, const py::handle& faces, const py::han
   for (std::size_t i = 0; i < f.size(); ++i) {
     SurfacePoint at;
     try {
-      if (f[i] < 0 || f[i] > std::numeric_limits<std::uint32_t>::max())
-        throw InputError("face " + std::to_string(f[i]) + " out of range");
-      at = face_point(*model, std::uint32_t(f[i]), {rows[i].x, rows[i].y, rows[i].z});
+      at = face_point(*model, face_id(*model, f[i], "face"), {rows[i].x, rows[i].y, rows[i].z});
     } catch (const InputError& e) {
       throw InputError("faces[" + std::to_string(i) + "]: " + e.what());
     }
@@ -248,10 +255,7 @@ void bind_model(py::module_& m) {
           [](const ModelPtr& model, std::int64_t f, const py::object& bary, const py::object& direction,
              const py::object& max_iterations, const std::string& method, const py::object& step) {
             const Vec3 b = as_vec3(float_rows(bary, "bary_coords", true))[0];
-            if (f < 0 || f > std::numeric_limits<std::uint32_t>::max())
-              throw InputError("start_face " + std::to_string(f) + " out of range (the mesh has " +
-                               std::to_string(model->mesh().face_count()) + " faces)");
-            const SurfacePoint start = face_point(*model, std::uint32_t(f), {b.x, b.y, b.z});
+            const SurfacePoint start = face_point(*model, face_id(*model, f, "start_face"), {b.x, b.y, b.z});
             return trace_polyline(model, start, direction, max_iterations, method, step);
           },
           "start_face"_a, "bary_coords"_a, "direction_xyz"_a, "max_iterations"_a, "method"_a, "step"_a);
