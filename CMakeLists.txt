@@ -15,6 +15,7 @@ option(GEOTRACE_BUILD_TESTS "Build the doctest suite (needs the program and doct
 option(GEOTRACE_BUILD_BENCH "Build the benchmarks (needs nlohmann-json)" ON)
 option(GEOTRACE_WERROR "Treat warnings in geotrace's own code as errors" OFF)
 set(GEOTRACE_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined or thread")
+option(GEOTRACE_MPI "Share geotrace trace's batches among the ranks of an MPI job (needs Open MPI: libopenmpi-dev)" OFF)
 option(GEOTRACE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; instruments every target)" OFF)
 # The Python module (python/): on by default where pybind11 and numpy are installed.
 include(cmake/python.cmake)

@@ -18,6 +18,8 @@
 #include "geotrace/formats/path_writer.h"
 #include "geotrace/mesh/errors.h"
 #include "geotrace/render/render.h"
+#include "mpi_job.h"
+#include "mpi_trace.h"
 #include "options.h"
 #include "progress.h"
 
@@ -143,6 +145,7 @@ class TraceCommand : public Command {
   }
 
   void run() const override;
+  std::string usage_problem() const override;
 
   std::string flag(const std::string& option) const override {
     return option == "count" ? "--random-seeds" : render_flag(option, "--render-");
@@ -285,6 +288,12 @@ std::optional<RenderOptions> TraceCommand::picture() const {
   return picture;
 }
 
+std::string TraceCommand::usage_problem() const {
+  // Under MPI every rank traces paths that rank 0 would have to gather again to draw them.
+  if (mpi::active() && !render_.empty()) return "--render is not available under mpirun: trace, then geotrace render --paths";
+  return {};
+}
+
 BatchOptions TraceCommand::batch_options(Method method) const {
   BatchOptions options;
   options.method = method;
@@ -322,12 +331,20 @@ void TraceCommand::write(const Model& model, const JobGrid& jobs, const BatchOpt
                   options.trace.step.length(model.mean_edge_length()), options.method == Method::png1};
   if (options.method == Method::png1 && options.trace.control == StepControl::automatic)
     info.tolerance = options.trace.tolerance.length(model.mean_edge_length());
-  Progress progress(jobs.size(), !quiet_ && !no_progress_ && ::isatty(STDERR_FILENO));
+  Progress progress(jobs.size(), mpi::is_root() && !quiet_ && !no_progress_ && ::isatty(STDERR_FILENO));
+  const bool points_out = !out_.empty() || summary_.empty();
+  const auto trace_sharded_into = [&](std::ostream* points, NpyWriter* arrays, std::ostream* summary) {
+    trace_sharded(model, jobs.size(), [&](std::size_t i) { return jobs(i); }, options,
+                  {format, points_out, !summary_.empty(), info, points, arrays, summary, &progress});
+  };
+  if (mpi::active()) mpi::remove_temporaries_on_failure({out_, summary_});
+  if (mpi::active() && !mpi::is_root()) return trace_sharded_into(nullptr, nullptr, nullptr);  // rank 0 writes
   std::vector<RenderPath> drawn;  // with --render: each path's polyline, thinned as it comes
   const double tolerance = drawing ? polyline_tolerance(model, *drawing) : 0.0;
   std::optional<NpyWriter> arrays;  // made before tracing: a bad --out fails at once
   if (format == OutputFormat::npy) arrays.emplace(out_, info);
   const auto trace_into = [&](std::ostream* points, std::ostream* summary) {
+    if (mpi::active()) return trace_sharded_into(points, arrays ? &*arrays : nullptr, summary);
     PathSinks sinks({points, arrays ? &*arrays : nullptr, summary}, format, info, drawing ? &drawn : nullptr, tolerance,
                     progress);
     trace_batch(model, jobs.size(), [&](std::size_t i) { return jobs(i); }, options, sinks.output());

@@ -58,25 +58,31 @@ class ChunkPool {
   std::vector<Chunk*> free_;
 };
 
-}  // namespace
+// How the pipeline numbers points: across the whole batch, or afresh in every chunk.
+enum class PointNumbering { batch, chunk };
 
-void trace_batch(const Model& model, std::size_t count, const std::function<BatchJob(std::size_t)>& job,
-                 const BatchOptions& options, const BatchOutput& output) {
-  const int threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
-  // Small chunks keep the balance dynamic; a few per thread in flight keep every core busy.
-  const std::size_t chunk_size = std::clamp<std::size_t>(count / (std::size_t(threads) * 64), 1, 16);
+int thread_count(const BatchOptions& options) {
+  return options.threads > 0 ? options.threads : tbb::info::default_concurrency();
+}
+
+// The five stages of trace_batch (batch.h), over the chunks `next` hands out.
+void run_pipeline(const Model& model, const std::function<JobRange()>& next,
+                  const std::function<BatchJob(std::size_t)>& job, const BatchOptions& options,
+                  const BatchOutput& output, PointNumbering numbering) {
+  const int threads = thread_count(options);
+  // A few chunks per thread in flight keep every core busy.
   const std::size_t live_chunks = std::size_t(threads) * 4;
   ChunkPool pool(output.buffers);
-  std::size_t next = 0, points = 0;
+  std::size_t points = 0;
   const auto hand_out = [&](tbb::flow_control& fc) -> Chunk* {
-    if (next >= count) {
+    const JobRange range = next();
+    if (range.first >= range.end) {
       fc.stop();
       return nullptr;
     }
     Chunk* c = pool.take();
-    c->first = next;
-    const std::size_t end = std::min(count, next + chunk_size);
-    for (; next < end; ++next) c->jobs.push_back(job(next));
+    c->first = range.first;
+    for (std::size_t i = range.first; i < range.end; ++i) c->jobs.push_back(job(i));
     return c;
   };
   // One tracer per worker thread, its scratch reused from path to path (PathTracer).
@@ -88,6 +94,7 @@ void trace_batch(const Model& model, std::size_t count, const std::function<Batc
     return c;
   };
   const auto number_points = [&](Chunk* c) {
+    if (numbering == PointNumbering::chunk) points = 0;
     for (const GeodesicPath& p : c->paths) {
       c->first_points.push_back(points);
       points += p.points.size();
@@ -114,6 +121,27 @@ void trace_batch(const Model& model, std::size_t count, const std::function<Batc
                                             make_filter<Chunk*, Chunk*>(filter_mode::parallel, format_chunk) &
                                             make_filter<Chunk*, void>(filter_mode::serial_in_order, write_chunk));
   });
+}
+
+}  // namespace
+
+void trace_batch(const Model& model, std::size_t count, const std::function<BatchJob(std::size_t)>& job,
+                 const BatchOptions& options, const BatchOutput& output) {
+  // Small chunks keep the balance dynamic.
+  const std::size_t chunk_size = std::clamp<std::size_t>(count / (std::size_t(thread_count(options)) * 64), 1, 16);
+  std::size_t next = 0;
+  const auto consecutive = [&] {
+    const JobRange range{next, std::min(count, next + chunk_size)};
+    next = range.end;
+    return range;
+  };
+  run_pipeline(model, consecutive, job, options, output, PointNumbering::batch);
+}
+
+void trace_batch_chunks(const Model& model, const std::function<JobRange()>& next,
+                        const std::function<BatchJob(std::size_t)>& job, const BatchOptions& options,
+                        const BatchOutput& output) {
+  run_pipeline(model, next, job, options, output, PointNumbering::chunk);
 }
 
 void trace_batch(const Model& model, std::size_t count, const std::function<BatchJob(std::size_t)>& job,

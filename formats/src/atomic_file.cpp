@@ -30,15 +30,26 @@ fs::path follow_links(fs::path target) {
 }
 
 // ".NAME.tmpPID" beside `target`.
-fs::path temp_sibling(const fs::path& target) {
+fs::path temp_sibling(const fs::path& target, long pid) {
   std::string name(1, '.');  // appended piecewise: GCC 12 misreports `"." + std::string` (-Wrestrict)
   name += target.filename().string();
   name += ".tmp";
-  name += std::to_string(::getpid());
+  name += std::to_string(pid);
   return target.parent_path() / name;
 }
 
+fs::path temp_sibling(const fs::path& target) { return temp_sibling(target, ::getpid()); }
+
+// The file or folder `path` names: "out/" is the folder "out", links are followed.
+fs::path named_target(const std::string& path) {
+  fs::path target(path);
+  if (!target.has_filename()) target = target.parent_path();
+  return follow_links(target);
+}
+
 }  // namespace
+
+fs::path temporary_path(const std::string& path, long pid) { return temp_sibling(named_target(path), pid); }
 
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
   fs::path target(path);
@@ -85,9 +96,7 @@ void write_file_atomically(const std::string& path, const std::function<void(std
 }
 
 AtomicFolder::AtomicFolder(const std::string& path, const std::function<bool(const fs::path&)>& replaceable)
-    : path_(path), target_(path) {
-  if (!target_.has_filename()) target_ = target_.parent_path();  // "out/" names the folder "out"
-  target_ = follow_links(target_);
+    : path_(path), target_(named_target(path)) {
   std::error_code ec;
   const fs::file_status status = fs::status(target_, ec);
   if (fs::exists(status) && !fs::is_directory(status)) throw InputError(path_ + ": exists and is not a folder");

@@ -102,27 +102,13 @@ std::string npy_header(const std::string& descr, const std::vector<std::size_t>&
   return header + dict;
 }
 
-NpyWriter::NpyWriter(const std::string& folder, OutputInfo info) : info_(std::move(info)), folder_(folder, is_npy_output) {
-  files_.resize(slot_count);
-  for (std::size_t s = 0; s < slot_count; ++s) {
-    if (s == surface_points && !info_.with_surface_points) continue;
-    const std::string name = s == messages ? std::string(kMessagesFile) : std::string(kArrays[s].name) + ".npy";
-    const fs::path path = folder_.temp() / name;
-    files_[s] = std::make_unique<File>(File{path, std::ofstream(path, std::ios::binary | std::ios::trunc)});
-    if (s != messages) files_[s]->out << std::string(kHeaderBytes, ' ');  // rewritten by finish()
-    if (!files_[s]->out) throw InputError(folder + ": cannot write " + path.filename().string());
-  }
-}
+std::size_t NpyFormatter::buffers() { return slot_count; }
 
-NpyWriter::~NpyWriter() = default;
-
-std::size_t NpyWriter::buffers() const { return slot_count; }
-
-void NpyWriter::format(std::span<std::string> bytes, const BatchPosition& at, const BatchJob& job,
-                       const GeodesicPath& path) const {
+void NpyFormatter::format(std::span<std::string> bytes, const BatchPosition& at, const BatchJob& job,
+                          const GeodesicPath& path) const {
   for (const PathPoint& p : path.points) {
     put(bytes[points], p.xyz);
-    if (info_.with_surface_points) put(bytes[surface_points], p.surface_xyz);
+    if (with_surface_points_) put(bytes[surface_points], p.surface_xyz);
     put(bytes[faces], p.point.face.idx());
     for (double b : p.point.bary) put(bytes[bary], b);
     put(bytes[crossing], std::uint8_t(p.crossing));
@@ -137,6 +123,43 @@ void NpyWriter::format(std::span<std::string> bytes, const BatchPosition& at, co
   put(bytes[steps], std::int64_t(path.steps));
   put(bytes[fallback_steps], std::int64_t(path.fallback_steps));
   if (!path.message.empty()) bytes[messages] += nlohmann::json{{"path", at.index}, {"message", path.message}}.dump() + "\n";
+}
+
+void NpyFormatter::shift_offsets(std::span<std::string> bytes, std::size_t shift) {
+  std::string& column = bytes[offsets];
+  std::string value;  // one little-endian int64, as put() writes it
+  for (std::size_t at = 0; at + sizeof(std::int64_t) <= column.size(); at += sizeof(std::int64_t)) {
+    std::array<char, sizeof(std::int64_t)> b;
+    std::memcpy(b.data(), column.data() + at, b.size());
+    if constexpr (std::endian::native == std::endian::big) std::reverse(b.begin(), b.end());
+    std::int64_t v;
+    std::memcpy(&v, b.data(), b.size());
+    value.clear();
+    put(value, std::int64_t(v + std::int64_t(shift)));
+    std::memcpy(column.data() + at, value.data(), value.size());
+  }
+}
+
+NpyWriter::NpyWriter(const std::string& folder, OutputInfo info)
+    : info_(std::move(info)), formatter_(info_.with_surface_points), folder_(folder, is_npy_output) {
+  files_.resize(slot_count);
+  for (std::size_t s = 0; s < slot_count; ++s) {
+    if (s == surface_points && !info_.with_surface_points) continue;
+    const std::string name = s == messages ? std::string(kMessagesFile) : std::string(kArrays[s].name) + ".npy";
+    const fs::path path = folder_.temp() / name;
+    files_[s] = std::make_unique<File>(File{path, std::ofstream(path, std::ios::binary | std::ios::trunc)});
+    if (s != messages) files_[s]->out << std::string(kHeaderBytes, ' ');  // rewritten by finish()
+    if (!files_[s]->out) throw InputError(folder + ": cannot write " + path.filename().string());
+  }
+}
+
+NpyWriter::~NpyWriter() = default;
+
+std::size_t NpyWriter::buffers() const { return NpyFormatter::buffers(); }
+
+void NpyWriter::format(std::span<std::string> bytes, const BatchPosition& at, const BatchJob& job,
+                       const GeodesicPath& path) const {
+  formatter_.format(bytes, at, job, path);
 }
 
 void NpyWriter::write(std::span<const std::string> bytes) {

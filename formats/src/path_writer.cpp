@@ -97,21 +97,30 @@ void append_csv(std::string& out, bool with_surface_points, const BatchPosition&
 // Its vertices (v), then one polyline (l) through them, numbered from 1 across the whole file:
 // the path's first vertex is the batch's point at.first_point.
 void append_obj(std::string& out, const BatchPosition& at, const GeodesicPath& path) {
+  append_obj_vertices(out, path);
+  append_obj_polyline(out, at.first_point, path.points.size());
+}
+
+}  // namespace
+
+void append_obj_vertices(std::string& out, const GeodesicPath& path) {
   TextLine line;
   for (const PathPoint& p : path.points) {
     line << "v " << p.xyz.x << ' ' << p.xyz.y << ' ' << p.xyz.z << '\n';
     line.append_to(out);
   }
-  if (path.points.size() < 2) return;
+}
+
+void append_obj_polyline(std::string& out, std::size_t first_point, std::size_t points) {
+  if (points < 2) return;
+  TextLine line;
   out += 'l';
-  for (std::size_t k = 0; k < path.points.size(); ++k) {
-    line << ' ' << at.first_point + 1 + k;
+  for (std::size_t k = 0; k < points; ++k) {
+    line << ' ' << first_point + 1 + k;
     line.append_to(out);
   }
   out += '\n';
 }
-
-}  // namespace
 
 PathFormatter::PathFormatter(OutputFormat format, OutputInfo info) : format_(format), info_(std::move(info)) {
   if (format_ == OutputFormat::npy) throw std::invalid_argument("PathFormatter: npy is a folder of arrays (NpyWriter)");

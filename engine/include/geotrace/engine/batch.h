@@ -64,6 +64,20 @@ struct BatchOutput {
 void trace_batch(const Model& model, std::size_t count, const std::function<BatchJob(std::size_t)>& job,
                  const BatchOptions& options, const BatchOutput& output);
 
+// A run of consecutive jobs, first .. end - 1; empty when first == end.
+struct JobRange {
+  std::size_t first = 0, end = 0;
+};
+
+// The same pipeline over chunks handed out by `next` (called in order from one thread; an empty
+// range ends the batch), each traced as one chunk; their ranges need not be consecutive, so a
+// caller can share one batch among processes (geotrace trace under MPI, cli/mpi_trace.cpp). The
+// points are numbered within each chunk: BatchPosition::first_point counts the points of the
+// chunk's earlier paths only, and the caller adds the points of everything before the chunk.
+void trace_batch_chunks(const Model& model, const std::function<JobRange()>& next,
+                        const std::function<BatchJob(std::size_t)>& job, const BatchOptions& options,
+                        const BatchOutput& output);
+
 // The same with everything done in the serial stage: `sink(index, job, path)` for every path in
 // job order.
 void trace_batch(const Model& model, std::size_t count, const std::function<BatchJob(std::size_t)>& job,

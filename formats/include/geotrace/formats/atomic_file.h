@@ -14,6 +14,10 @@ namespace geotrace {
 // written in place. Throws InputError naming the path when it cannot be written.
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
 
+// The temporary name write_file_atomically and AtomicFolder give `path` in the process `pid`:
+// what another process removes when that one is killed (geotrace trace under MPI).
+std::filesystem::path temporary_path(const std::string& path, long pid);
+
 // A folder built under a temporary name beside `path` (temp()) and renamed into place by
 // commit(): a failure never leaves a half-written folder at `path`, and a folder that is never
 // committed is removed. A folder already at `path` is replaced (swapped atomically where the file

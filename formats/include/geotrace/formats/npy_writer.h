@@ -31,6 +31,22 @@
 
 namespace geotrace {
 
+// The rows of one path in the npy files' byte buffers, without a folder: what NpyWriter::format
+// makes, also on processes that do not write the folder (geotrace trace under MPI).
+class NpyFormatter {
+ public:
+  explicit NpyFormatter(bool with_surface_points) : with_surface_points_(with_surface_points) {}
+  static std::size_t buffers();  // one per file
+  // One path's rows appended to bytes[0 .. buffers()); its offset is at.first_point. Thread-safe.
+  void format(std::span<std::string> bytes, const BatchPosition& at, const BatchJob& job, const GeodesicPath& path) const;
+  // Adds `points` to every offset in a chunk's buffers: a chunk formatted with its points numbered
+  // from 0 (trace_batch_chunks) placed after `points` earlier points.
+  static void shift_offsets(std::span<std::string> bytes, std::size_t points);
+
+ private:
+  bool with_surface_points_;
+};
+
 class NpyWriter {
  public:
   // Makes the folder's temporary sibling (AtomicFolder: `folder` may be a previous npy output,
@@ -53,6 +69,7 @@ class NpyWriter {
   std::string meta() const;  // meta.json
 
   OutputInfo info_;
+  NpyFormatter formatter_;
   AtomicFolder folder_;
   std::vector<std::unique_ptr<File>> files_;  // one per entry of the array table (npy_writer.cpp)
   std::size_t paths_ = 0, points_ = 0;

@@ -60,6 +60,13 @@ class PathFormatter {
   OutputInfo info_;
 };
 
+// A path's OBJ text in its two halves, for a writer that learns where the path's points start
+// only after they are formatted (geotrace trace under MPI): its vertices (v lines), then its
+// polyline (l), numbered from 1 across the file, its first vertex the batch's point first_point;
+// none for fewer than two points. PathFormatter's OBJ text of a path is the two in a row.
+void append_obj_vertices(std::string& out, const GeodesicPath& path);
+void append_obj_polyline(std::string& out, std::size_t first_point, std::size_t points);
+
 // The summary CSV (one row per path: where it started, how it ended, its lengths and end
 // point), formatted like PathFormatter.
 struct SummaryFormatter {
