@@ -39,3 +39,16 @@ add_dependencies(geotrace_tests geotrace)
 doctest_discover_tests(geotrace_tests PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: "
                        FAIL_REGULAR_EXPRESSION "test cases: +0 [|]")
 
+
+# geotrace trace under mpirun against one process (tests/mpi/mpi_trace.sh), in a GEOTRACE_MPI
+# build: every format byte-identical for 2 and 3 ranks, bad input, a killed rank.
+if(GEOTRACE_MPI)
+  foreach(np 2 3)
+    add_test(NAME mpi_trace_same_bytes_np${np}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_trace.sh $<TARGET_FILE:geotrace> same ${np})
+  endforeach()
+  add_test(NAME mpi_trace_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_trace.sh $<TARGET_FILE:geotrace> errors)
+  add_test(NAME mpi_trace_killed_rank COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_trace.sh $<TARGET_FILE:geotrace> killed)
+  set_tests_properties(mpi_trace_same_bytes_np2 mpi_trace_same_bytes_np3 mpi_trace_bad_input mpi_trace_killed_rank
+                       PROPERTIES LABELS mpi RUN_SERIAL ON)
+endif()

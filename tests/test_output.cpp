@@ -324,6 +324,74 @@ TEST_CASE("trace_batch's output seam: every path formatted once with its place, 
   CHECK_THROWS_WITH(trace_batch(m, count, job, options, output), "cannot format");
 }
 
+TEST_CASE("trace_batch_chunks traces the chunks it is handed, in any order, numbering points within each chunk") {
+  // What geotrace trace under MPI gives each rank: ranges out of order and with gaps (the other
+  // ranks' chunks). Every path must be the one trace_batch gives for the same job.
+  const Model m = make_model(make_icosphere(2));
+  BatchOptions options;
+  options.threads = 2;
+  options.trace.length = 0.4;
+  options.trace.step = Step::absolute(m.mean_edge_length() / 2);
+  const std::size_t count = 90;
+  const auto job = [&](std::size_t i) {
+    const SurfacePoint p = vertex_point(m, std::uint32_t(i % m.mesh().vertex_count()));
+    return BatchJob{p, direction_at_angle(m, p, double(7 * i % 360)), i, 0};
+  };
+  std::vector<GeodesicPath> whole(count);
+  trace_batch(m, count, job, options, [&](std::size_t i, const BatchJob&, GeodesicPath&& p) { whole[i] = std::move(p); });
+  const std::vector<JobRange> ranges{{40, 47}, {0, 5}, {80, 90}, {5, 6}, {60, 75}};  // jobs 6..39 etc. elsewhere
+  std::size_t handed = 0, written = 0, wrong = 0;
+  BatchOutput output;
+  output.buffers = 1;
+  output.format = [](const BatchPosition& at, const BatchJob&, const GeodesicPath&, std::span<std::string> bytes) {
+    bytes[0] += std::to_string(at.index) + " " + std::to_string(at.first_point) + "\n";
+  };
+  output.write = [&](BatchChunk& c) {
+    const JobRange expected = ranges[written++];
+    wrong += c.first != expected.first || c.paths.size() != expected.end - expected.first;
+    std::istringstream lines(c.bytes[0]);
+    std::size_t index = 0, first_point = 0, chunk_points = 0;
+    for (std::size_t i = 0; i < c.paths.size(); ++i) {
+      lines >> index >> first_point;
+      wrong += index != c.first + i || first_point != chunk_points;
+      wrong += c.paths[i].points.size() != whole[index].points.size() ||
+               c.paths[i].points.back().xyz != whole[index].points.back().xyz;
+      chunk_points += c.paths[i].points.size();
+    }
+  };
+  trace_batch_chunks(m, [&] { return handed < ranges.size() ? ranges[handed++] : JobRange{}; }, job, options, output);
+  CHECK(written == ranges.size());
+  CHECK(wrong == 0);
+}
+
+TEST_CASE("the OBJ text in two halves and npy offsets shifted afterwards are the bytes of the whole writers") {
+  // geotrace trace under MPI formats a path's vertices and offsets on the rank that traced it
+  // and completes them on rank 0, which alone knows how many points came before.
+  const Model m = make_model(make_icosphere(2));
+  TraceOptions options;
+  options.length = 0.5;
+  const std::vector<BatchJob> jobs{{vertex_point(m, 3), Vec3{1, 0, 0}, 0, 0}, {vertex_point(m, 9), Vec3{0, 1, 0}, 1, 0}};
+  const OutputInfo info{"m", "png1", 0.5, 0.1, true};
+  std::vector<GeodesicPath> paths;
+  for (const BatchJob& j : jobs) paths.push_back(geotrace::trace(m, Method::png1, j.start, j.direction, options));
+  const std::size_t before = 123456;  // points of the chunks written before
+  std::string whole, halves;
+  const PathFormatter obj(OutputFormat::obj, info);
+  const NpyFormatter npy(true);
+  std::vector<std::string> shifted(NpyFormatter::buffers()), direct(NpyFormatter::buffers());
+  for (std::size_t i = 0, local = 0; i < jobs.size(); local += paths[i].points.size(), ++i) {
+    obj.append(whole, {i, before + local}, jobs[i], paths[i]);
+    append_obj_vertices(halves, paths[i]);
+    append_obj_polyline(halves, before + local, paths[i].points.size());
+    npy.format(direct, {i, before + local}, jobs[i], paths[i]);
+    npy.format(shifted, {i, local}, jobs[i], paths[i]);
+  }
+  CHECK(paths[0].points.size() > 2);
+  CHECK(halves == whole);
+  NpyFormatter::shift_offsets(shifted, before);
+  CHECK(shifted == direct);
+}
+
 TEST_CASE("the JSON writer writes the bytes nlohmann::json's dump() gives for the same path") {
   // The reference is the json tree the writer once built per path; the values include what JSON
   // cannot hold (written null), signed zeros, subnormals, a message to escape, crossings.

@@ -1,0 +1,120 @@
+#!/usr/bin/env bash
+# geotrace trace under mpirun (a GEOTRACE_MPI build), against one process of the same binary:
+#   mpi_trace.sh BINARY same NP   every format (json, csv, obj, npy, --summary) byte-identical for
+#                                 NP ranks with --threads 1 and 2, on a closed and an open surface
+#   mpi_trace.sh BINARY errors    bad input and usage errors: one "geotrace:" line, exit 1 or 2, no file
+#   mpi_trace.sh BINARY killed    kill -9 of one rank mid-run (rank 1, then rank 0): mpirun fails,
+#                                 no output and no temporary file left
+set -uo pipefail
+binary=$(realpath "$1")
+mode=$2
+# As root, Open MPI refuses to start without these; -q drops its banners; 2 cores run 3 ranks
+# only oversubscribed; bound to one core each (mpirun's default for up to 2 ranks) a rank's
+# --threads 2 would get one thread.
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+mpirun=(mpirun -q --oversubscribe --bind-to none)
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+# The batches: the seed paper's sphere (all paths reach their length) and a Moebius band (paths end
+# on its boundary), png1 at a fixed step and with automatic steps.
+batches=("icosphere:3 --random-seeds 12 --directions 10 --length 1.7320508 --step 0.0625h"
+         "moebius:48,0.3 --random-seeds 10 --directions 8 --length 3")
+
+same() {
+  local np=$1
+  for b in "${!batches[@]}"; do
+    local batch=${batches[$b]}
+    "$binary" trace $batch --threads 2 --quiet --out one.json --summary one.csv || fail "one process: $batch"
+    "$binary" trace $batch --threads 2 --quiet --out one.obj || fail "one process obj"
+    "$binary" trace $batch --threads 2 --quiet --out one_points.csv || fail "one process csv"
+    "$binary" trace $batch --threads 2 --quiet --format npy --out one_npy || fail "one process npy"
+    for threads in 1 2; do
+      local tag="batch $b, -np $np, --threads $threads"
+      "${mpirun[@]}" -np "$np" "$binary" trace $batch --threads $threads --quiet --out mpi.json --summary mpi.csv ||
+        fail "$tag: json + summary exit $?"
+      "${mpirun[@]}" -np "$np" "$binary" trace $batch --threads $threads --quiet --out mpi.obj || fail "$tag: obj"
+      "${mpirun[@]}" -np "$np" "$binary" trace $batch --threads $threads --quiet --out mpi_points.csv || fail "$tag: csv"
+      "${mpirun[@]}" -np "$np" "$binary" trace $batch --threads $threads --quiet --format npy --out mpi_npy ||
+        fail "$tag: npy"
+      cmp -s one.json mpi.json || fail "$tag: json differs"
+      cmp -s one.csv mpi.csv || fail "$tag: summary differs"
+      cmp -s one.obj mpi.obj || fail "$tag: obj differs"
+      cmp -s one_points.csv mpi_points.csv || fail "$tag: csv differs"
+      diff -r one_npy mpi_npy >/dev/null || fail "$tag: npy differs"
+      rm -rf mpi.* mpi_*
+    done
+    # Standard output, by the straightest method.
+    "${mpirun[@]}" -np "$np" "$binary" trace $batch --threads 1 --method straightest >mpi_stdout.json ||
+      fail "batch $b, -np $np: stdout"
+    "$binary" trace $batch --method straightest >one_stdout.json
+    cmp -s one_stdout.json mpi_stdout.json || fail "batch $b, -np $np: standard output differs"
+    rm -rf one.* one_* mpi_stdout.json
+  done
+  [ -n "$(ls -A)" ] && fail "files left behind: $(ls -A)"
+}
+
+# A failing run under mpirun: exit code $1, exactly one line on stderr, "geotrace: ..." , no file.
+expect_error() {
+  local code=$1
+  shift
+  "${mpirun[@]}" -np 2 "$binary" trace "$@" 2>err.txt >out.txt
+  local got=$?
+  [ "$got" = "$code" ] || fail "$*: exit $got, expected $code"
+  [ "$(wc -l <err.txt)" = 1 ] && grep -q '^geotrace: ' err.txt || fail "$*: stderr was: $(cat err.txt)"
+  [ -s out.txt ] && fail "$*: wrote to standard output"
+  rm -f err.txt out.txt
+  [ -n "$(ls -A)" ] && fail "$*: left $(ls -A)"
+  rm -rf ./* ./.[!.]*
+}
+
+errors() {
+  local ok="icosphere:2 --seed v:1 --directions 3 --length 1"
+  expect_error 1 icosphere:2 --seed v:99999 --directions 3 --length 1 --out e.json --summary s.csv
+  expect_error 1 icosphere:2 --seed v:1 --directions 3 --length 0 --out e.json
+  expect_error 1 no_such_mesh.obj --seed v:1 --directions 3 --length 1 --out e.json
+  expect_error 1 $ok --out missing_folder/e.json
+  expect_error 1 $ok --out e.json --summary missing_folder/s.csv
+  expect_error 1 $ok --format npy --out e.json
+  expect_error 2 $ok --out e.json --bogus
+  expect_error 2 $ok --threads 0 --out e.json
+  expect_error 2 $ok --render e.png
+}
+
+# kill -9 of rank $1 once the batch is under way.
+kill_rank() {
+  local victim=$1
+  "${mpirun[@]}" -np 2 "$binary" trace icosphere:3 --random-seeds 100 --directions 60 --length 1.7320508 \
+    --step 0.0625h --threads 1 --out big.obj --summary big.csv 2>/dev/null &
+  local launcher=$! killed=""
+  for _ in $(seq 100); do  # until both ranks have started writing (at most 10 s)
+    [ -n "$(ls -A)" ] && break
+    sleep 0.1
+  done
+  sleep 0.3
+  for p in $(pgrep -P "$launcher"); do
+    [ "$(tr '\0' '\n' <"/proc/$p/environ" | sed -n 's/^OMPI_COMM_WORLD_RANK=//p')" = "$victim" ] && kill -9 "$p" && killed=$p
+  done
+  [ -n "$killed" ] || fail "rank $victim: not found to kill (finished already?)"
+  wait "$launcher"
+  local got=$?
+  [ "$got" != 0 ] || fail "rank $victim killed: mpirun exit 0"
+  [ -n "$(ls -A)" ] && fail "rank $victim killed: left $(ls -A)"
+  rm -rf ./* ./.[!.]*
+}
+
+killed() {
+  kill_rank 1
+  kill_rank 0
+}
+
+case $mode in
+  same) same "$3" ;;
+  errors) errors ;;
+  killed) killed ;;
+  *) echo "unknown mode $mode" >&2; exit 2 ;;
+esac
+[ "$failures" = 0 ] && echo "ok: $mode ${3:-}" || exit 1
