@@ -14,7 +14,9 @@
 #include <tbb/info.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <deque>
@@ -38,6 +40,12 @@ constexpr std::size_t kMaxPieceBytes = std::size_t(1) << 30;
 // the whole job, so that the balance stays dynamic to the end.
 constexpr std::size_t kMaxChunkPaths = 16;
 constexpr std::size_t kChunksPerThread = 64;
+// Rank 0's serving thread shares the cores of its tracing threads, and Open MPI's blocking calls
+// spin: it polls instead, and sleeps between polls once nothing has come for a while (with
+// `mpirun -np 2` bound to one core per rank, spinning took 2.8 s of rank 0's 3.1 s core; busy,
+// it never sleeps).
+constexpr int kPollsBeforeSleeping = 100;
+constexpr auto kIdleSleep = std::chrono::microseconds(50);
 // Set to print the messages and bytes rank 0 exchanged (bench/bench_mpi.py reads them).
 constexpr const char* kStatsVariable = "GEOTRACE_MPI_STATS";
 
@@ -122,10 +130,23 @@ void send_bytes(const std::string& bytes, int to, MPI_Comm comm) {
     MPI_Send(bytes.data() + at, int(std::min(kMaxPieceBytes, bytes.size() - at)), MPI_BYTE, to, kPayload, comm);
 }
 
+// MPI_Waitany without spinning (kIdleSleep): the index of the request that completed.
+int wait_any(int count, MPI_Request* requests, MPI_Status* status) {
+  for (int polls = 0;; ++polls) {
+    int which = MPI_UNDEFINED, done = 0;
+    MPI_Testany(count, requests, &which, &done, status);
+    if (done) return which;
+    if (polls >= kPollsBeforeSleeping) std::this_thread::sleep_for(kIdleSleep);
+  }
+}
+
 void receive_bytes(std::string& bytes, int from, MPI_Comm comm) {
-  for (std::size_t at = 0; at < bytes.size(); at += kMaxPieceBytes)
-    MPI_Recv(bytes.data() + at, int(std::min(kMaxPieceBytes, bytes.size() - at)), MPI_BYTE, from, kPayload, comm,
-             MPI_STATUS_IGNORE);
+  for (std::size_t at = 0; at < bytes.size(); at += kMaxPieceBytes) {
+    MPI_Request piece;
+    MPI_Irecv(bytes.data() + at, int(std::min(kMaxPieceBytes, bytes.size() - at)), MPI_BYTE, from, kPayload, comm,
+              &piece);
+    wait_any(1, &piece, MPI_STATUS_IGNORE);
+  }
 }
 
 // A rank's chunks on their way to rank 0 (the pipeline's serial write stage), its buffers reused.
@@ -169,19 +190,20 @@ class Collector {
       if (pending[1] == MPI_REQUEST_NULL && !handed_.empty())
         MPI_Irecv(header_.data(), int(header_.size()), MPI_UINT64_T, handed_.front().rank, kHeader, channels_.data,
                   &pending[1]);
-      int which = MPI_UNDEFINED;
       MPI_Status status;
-      MPI_Waitany(2, pending, &which, &status);
+      const int which = wait_any(2, pending, &status);
+      const auto served = clock::now();
       if (which == 0) {
         answer(status.MPI_SOURCE);
         if (stopped_ < mpi::size()) MPI_Irecv(&ask, 1, MPI_INT, MPI_ANY_SOURCE, kAsk, channels_.work, &pending[0]);
       } else {
         write_next();
       }
+      serving_ += clock::now() - served;
     }
     if (std::getenv(kStatsVariable))
-      std::fprintf(stderr, "geotrace: mpi: ranks %d chunks %zu messages %zu bytes %zu\n", mpi::size(), chunks_,
-                   messages_, bytes_);
+      std::fprintf(stderr, "geotrace: mpi: ranks %d chunks %zu messages %zu bytes %zu serving_s %.6f\n", mpi::size(),
+                   chunks_, messages_, bytes_, std::chrono::duration<double>(serving_).count());
   }
 
  private:
@@ -267,7 +289,11 @@ class Collector {
   std::string payload_, polyline_;
   std::vector<std::string> buffers_;
   std::vector<Mark> marks_;
-  std::size_t chunks_ = 0, messages_ = 0, bytes_ = 0;  // exchanged, for kStatsVariable
+  // For kStatsVariable: what was exchanged, and the time rank 0 spent serving (answering, receiving
+  // and writing chunks) rather than waiting.
+  using clock = std::chrono::steady_clock;
+  std::size_t chunks_ = 0, messages_ = 0, bytes_ = 0;
+  clock::duration serving_{};
 };
 
 void write_heads(const ShardedOutput& out) {
