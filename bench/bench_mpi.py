@@ -78,6 +78,11 @@ def main():
     repeat = 1 if args.quick else args.repeat
     tmp = pathlib.Path(tempfile.mkdtemp())
     try:
+        # Launch and mesh load alone: a one-path batch.
+        tiny = ["icosphere:3", "--seed", "v:0", "--angle", "0", "--length", "0.01", "--quiet", "--summary"]
+        launch = min(run([*MPIRUN, binary, "trace", *tiny, str(tmp / "t.csv"), "--threads", "1"], MPI_ENV)[0]
+                     for _ in range(repeat))
+        alone = min(run([binary, "trace", *tiny, str(tmp / "t.csv"), "--threads", "1"])[0] for _ in range(repeat))
         rows = []
         for kind in ("summary", "npy"):
             one = [binary, "trace", *workload, "--threads", "2"]
@@ -103,16 +108,12 @@ def main():
                          "one_process_2_threads_s": t1, "one_process_runs_s": times["one process x 2 threads"],
                          "two_ranks_1_thread_s": t2, "two_ranks_runs_s": times["2 ranks x 1 thread"],
                          "sharded_over_one_process": t2 / t1,
+                         "sharded_over_one_process_after_launch": (t2 - launch) / t1,
                          "chunks": chunks, "paths_per_chunk": paths / chunks,
                          "messages_per_path": messages / paths, "bytes_to_rank0_per_path": exchanged / paths,
                          "output_bytes_per_path": written / paths,
                          "rank0_serving_s": serving, "rank0_serving_us_per_path": 1e6 * serving / paths,
                          "core_s_per_path": 2 * t1 / paths})
-        # Launch and mesh load alone: a one-path batch.
-        tiny = ["icosphere:3", "--seed", "v:0", "--angle", "0", "--length", "0.01", "--quiet", "--summary"]
-        launch = min(run([*MPIRUN, binary, "trace", *tiny, str(tmp / "t.csv"), "--threads", "1"], MPI_ENV)[0]
-                     for _ in range(repeat))
-        alone = min(run([binary, "trace", *tiny, str(tmp / "t.csv"), "--threads", "1"])[0] for _ in range(repeat))
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 
@@ -140,16 +141,18 @@ def main():
            "model": {"paths": PATHS_AT_SCALE, "cores_per_node": CORES_PER_NODE,
                      "assumed": {"write_bytes_per_s": WRITE_BYTES_PER_S, "ingest_bytes_per_s": INGEST_BYTES_PER_S,
                                  "tracing": "core_s_per_path from one process x 2 threads, perfectly parallel",
-                                 "rank 0 serving": "rank0_serving_us_per_path as measured at this chunk size"},
+                                 "rank 0 serving": "rank0_serving_us_per_path: the serving thread's processor time "
+                                                   "at this chunk size (16 paths), serial"},
                      "rows": model}}
     pathlib.Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     with open(args.out, "w") as f:
         json.dump(doc, f, indent=2)
         f.write("\n")
     for r in rows:
-        print("%-8s 1 process x 2 threads %.2f s, 2 ranks x 1 thread %.2f s (x%.2f); %.3f messages, %.0f bytes to "
-              "rank 0 per path; rank 0 serving %.1f us/path"
+        print("%-8s 1 process x 2 threads %.2f s, 2 ranks x 1 thread %.2f s (x%.2f, x%.2f after the launch); %.3f "
+              "messages, %.0f bytes to rank 0 per path; rank 0 serving %.1f us/path"
               % (r["output"], r["one_process_2_threads_s"], r["two_ranks_1_thread_s"], r["sharded_over_one_process"],
+                 r["sharded_over_one_process_after_launch"],
                  r["messages_per_path"], r["bytes_to_rank0_per_path"], r["rank0_serving_us_per_path"]))
     for m in model:
         print("%-8s %2d nodes: %8.0f s, limited by %s" % (m["output"], m["nodes"], m["time_s"], m["limited_by"]))

@@ -12,14 +12,17 @@
 
 #include <mpi.h>
 #include <tbb/info.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <mutex>
 #include <ostream>
 #include <span>
 #include <string>
@@ -40,10 +43,13 @@ constexpr std::size_t kMaxPieceBytes = std::size_t(1) << 30;
 // the whole job, so that the balance stays dynamic to the end.
 constexpr std::size_t kMaxChunkPaths = 16;
 constexpr std::size_t kChunksPerThread = 64;
-// Rank 0's serving thread shares the cores of its tracing threads, and Open MPI's blocking calls
-// spin: it polls instead, and sleeps between polls once nothing has come for a while (with
-// `mpirun -np 2` bound to one core per rank, spinning took 2.8 s of rank 0's 3.1 s core; busy,
-// it never sleeps).
+// Chunks a rank may have traced and queued for rank 0 (ChunkSender), per thread: as many as the
+// pipeline keeps in flight (engine/src/batch.cpp).
+constexpr std::size_t kQueuedChunksPerThread = 4;
+// Rank 0's serving thread and every rank's sending thread share the cores of the tracing threads,
+// and Open MPI's blocking calls spin: they poll instead, and sleep between polls once nothing has
+// come for a while (with `mpirun -np 2` bound to one core per rank, spinning took 2.8 s of rank
+// 0's 3.1 s core; busy, they never sleep).
 constexpr int kPollsBeforeSleeping = 100;
 constexpr auto kIdleSleep = std::chrono::microseconds(50);
 // Set to print the messages and bytes rank 0 exchanged (bench/bench_mpi.py reads them).
@@ -125,9 +131,10 @@ JobRange ask_for_work(MPI_Comm work) {
   return {std::size_t(range[0]), std::size_t(range[1])};
 }
 
-void send_bytes(const std::string& bytes, int to, MPI_Comm comm) {
-  for (std::size_t at = 0; at < bytes.size(); at += kMaxPieceBytes)
-    MPI_Send(bytes.data() + at, int(std::min(kMaxPieceBytes, bytes.size() - at)), MPI_BYTE, to, kPayload, comm);
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
 // MPI_Waitany without spinning (kIdleSleep): the index of the request that completed.
@@ -140,6 +147,15 @@ int wait_any(int count, MPI_Request* requests, MPI_Status* status) {
   }
 }
 
+void send_bytes(const std::string& bytes, int to, MPI_Comm comm) {
+  for (std::size_t at = 0; at < bytes.size(); at += kMaxPieceBytes) {
+    MPI_Request piece;
+    MPI_Isend(bytes.data() + at, int(std::min(kMaxPieceBytes, bytes.size() - at)), MPI_BYTE, to, kPayload, comm,
+              &piece);
+    wait_any(1, &piece, MPI_STATUS_IGNORE);
+  }
+}
+
 void receive_bytes(std::string& bytes, int from, MPI_Comm comm) {
   for (std::size_t at = 0; at < bytes.size(); at += kMaxPieceBytes) {
     MPI_Request piece;
@@ -149,27 +165,89 @@ void receive_bytes(std::string& bytes, int from, MPI_Comm comm) {
   }
 }
 
-// A rank's chunks on their way to rank 0 (the pipeline's serial write stage), its buffers reused.
+// A rank's chunks on their way to rank 0: the pipeline's write stage queues a copy and goes on
+// tracing, a thread of its own sends them in order. Sent from the write stage itself, a rank
+// whose chunk rank 0 did not want yet stood still (with one thread per rank, 2 ranks took 1.5 to
+// 1.7 times one process's time after the launch). At most `capacity` chunks wait, so memory stays
+// bounded; the queue's copies keep their capacity from chunk to chunk.
 class ChunkSender {
  public:
-  ChunkSender(const Layout& layout, MPI_Comm data) : layout_(layout), data_(data) {}
+  ChunkSender(MPI_Comm data, std::size_t capacity) : data_(data), capacity_(capacity), thread_([this] { run(); }) {}
+  ~ChunkSender() { finish(); }  // after a failure the job is aborted before this runs (or_fail_run)
+  ChunkSender(const ChunkSender&) = delete;
+  ChunkSender& operator=(const ChunkSender&) = delete;
 
+  // Waits while `capacity` chunks are queued.
   void send(const BatchChunk& chunk) {
-    header_.assign({chunk.first, chunk.jobs.size()});
-    payload_.clear();
+    std::unique_lock lock(mutex_);
+    changed_.wait(lock, [&] { return queue_.size() < capacity_; });
+    Message m = take_spare();
+    lock.unlock();
+    m.header.assign({chunk.first, chunk.jobs.size()});
+    m.payload.clear();
     for (const std::string& b : chunk.bytes) {
-      header_.push_back(b.size());
-      payload_ += b;
+      m.header.push_back(b.size());
+      m.payload += b;
     }
-    MPI_Ssend(header_.data(), int(header_.size()), MPI_UINT64_T, 0, kHeader, data_);
-    send_bytes(payload_, 0, data_);
+    lock.lock();
+    queue_.push_back(std::move(m));
+    changed_.notify_all();
+  }
+
+  // Once the pipeline is done: returns when every chunk is sent.
+  void finish() {
+    {
+      const std::lock_guard lock(mutex_);
+      done_ = true;
+      changed_.notify_all();
+    }
+    if (thread_.joinable()) thread_.join();
   }
 
  private:
-  Layout layout_;
+  struct Message {
+    std::vector<std::uint64_t> header;
+    std::string payload;
+  };
+
+  Message take_spare() {
+    if (spare_.empty()) return {};
+    Message m = std::move(spare_.back());
+    spare_.pop_back();
+    return m;
+  }
+
+  // The header goes synchronously: it completes when rank 0 is ready for this chunk.
+  void run() {
+    try {
+      for (;;) {
+        std::unique_lock lock(mutex_);
+        changed_.wait(lock, [&] { return !queue_.empty() || done_; });
+        if (queue_.empty()) return;
+        Message& m = queue_.front();
+        lock.unlock();
+        MPI_Request request;
+        MPI_Issend(m.header.data(), int(m.header.size()), MPI_UINT64_T, 0, kHeader, data_, &request);
+        wait_any(1, &request, MPI_STATUS_IGNORE);
+        send_bytes(m.payload, 0, data_);
+        lock.lock();
+        spare_.push_back(std::move(queue_.front()));
+        queue_.pop_front();
+        changed_.notify_all();
+      }
+    } catch (...) {
+      mpi::fail_run_with_current_exception();
+    }
+  }
+
   MPI_Comm data_;
-  std::vector<std::uint64_t> header_;
-  std::string payload_;
+  std::size_t capacity_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<Message> queue_;  // in job order, the front being sent
+  std::vector<Message> spare_;
+  bool done_ = false;
+  std::thread thread_;  // last: starts once the rest is made
 };
 
 // Rank 0's serving loop: hands out chunks in job order as ranks ask, receives the chunks in job
@@ -192,18 +270,18 @@ class Collector {
                   &pending[1]);
       MPI_Status status;
       const int which = wait_any(2, pending, &status);
-      const auto served = clock::now();
+      const double served = thread_cpu_seconds();
       if (which == 0) {
         answer(status.MPI_SOURCE);
         if (stopped_ < mpi::size()) MPI_Irecv(&ask, 1, MPI_INT, MPI_ANY_SOURCE, kAsk, channels_.work, &pending[0]);
       } else {
         write_next();
       }
-      serving_ += clock::now() - served;
+      serving_seconds_ += thread_cpu_seconds() - served;
     }
     if (std::getenv(kStatsVariable))
       std::fprintf(stderr, "geotrace: mpi: ranks %d chunks %zu messages %zu bytes %zu serving_s %.6f\n", mpi::size(),
-                   chunks_, messages_, bytes_, std::chrono::duration<double>(serving_).count());
+                   chunks_, messages_, bytes_, serving_seconds_);
   }
 
  private:
@@ -289,11 +367,10 @@ class Collector {
   std::string payload_, polyline_;
   std::vector<std::string> buffers_;
   std::vector<Mark> marks_;
-  // For kStatsVariable: what was exchanged, and the time rank 0 spent serving (answering, receiving
-  // and writing chunks) rather than waiting.
-  using clock = std::chrono::steady_clock;
+  // For kStatsVariable: what was exchanged, and the processor time rank 0's serving thread spent
+  // answering, receiving and writing chunks (not its sleeps while it waited).
   std::size_t chunks_ = 0, messages_ = 0, bytes_ = 0;
-  clock::duration serving_{};
+  double serving_seconds_ = 0.0;
 };
 
 void write_heads(const ShardedOutput& out) {
@@ -306,48 +383,52 @@ void write_tails(const ShardedOutput& out) {
   if (out.arrays) out.arrays->finish();
 }
 
+// Calls `work`; an exception from it ends the job (fail_run) where it is thrown, before the stack
+// unwinds past threads that would wait forever for ranks that will never answer.
+template <class Work>
+void or_fail_run(const Work& work) {
+  try {
+    work();
+  } catch (...) {
+    mpi::fail_run_with_current_exception();
+  }
+}
+
 }  // namespace
 
 void trace_sharded(const Model& model, std::size_t count, const std::function<BatchJob(std::size_t)>& job,
                    const BatchOptions& options, const ShardedOutput& output) {
   mpi::agree_to_start();
-  try {
-    const Channels channels;
-    const Layout layout(output);
-    const ShardFormatter formatter(output);
-    ChunkSender sender(layout, channels.data);
-    BatchOutput batch;
-    batch.buffers = layout.count();
-    batch.format = [&](const BatchPosition& at, const BatchJob& j, const GeodesicPath& path,
-                       std::span<std::string> bytes) { formatter.format(at, j, path, bytes); };
-    batch.write = [&](BatchChunk& chunk) { sender.send(chunk); };
-    const auto next = [&] { return ask_for_work(channels.work); };
-    if (!mpi::is_root()) {
-      trace_batch_chunks(model, next, job, options, batch);
-    } else {
-      const int threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
-      const std::size_t chunk_paths = std::clamp<std::size_t>(
-          count / (std::size_t(mpi::size()) * std::size_t(threads) * kChunksPerThread), 1, kMaxChunkPaths);
+  const Channels channels;
+  const Layout layout(output);
+  const ShardFormatter formatter(output);
+  const int threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
+  ChunkSender sender(channels.data, std::size_t(threads) * kQueuedChunksPerThread);
+  BatchOutput batch;
+  batch.buffers = layout.count();
+  batch.format = [&](const BatchPosition& at, const BatchJob& j, const GeodesicPath& path,
+                     std::span<std::string> bytes) { formatter.format(at, j, path, bytes); };
+  batch.write = [&](BatchChunk& chunk) { sender.send(chunk); };
+  const auto trace_share = [&] {
+    or_fail_run([&] {
+      trace_batch_chunks(model, [&] { return ask_for_work(channels.work); }, job, options, batch);
+      sender.finish();
+    });
+  };
+  if (!mpi::is_root()) {
+    trace_share();
+  } else {
+    const std::size_t chunk_paths = std::clamp<std::size_t>(
+        count / (std::size_t(mpi::size()) * std::size_t(threads) * kChunksPerThread), 1, kMaxChunkPaths);
+    std::thread tracing(trace_share);
+    or_fail_run([&] {
       write_heads(output);
-      std::thread tracing([&] {
-        try {
-          trace_batch_chunks(model, next, job, options, batch);
-        } catch (...) {
-          mpi::fail_run_with_current_exception();
-        }
-      });
-      try {
-        Collector(count, chunk_paths, layout, output, channels).run();
-      } catch (...) {
-        mpi::fail_run_with_current_exception();
-      }
-      tracing.join();
-    }
-    MPI_Barrier(MPI_COMM_WORLD);  // every rank is done: only now may the output replace anything
-    if (mpi::is_root()) write_tails(output);
-  } catch (...) {
-    mpi::fail_run_with_current_exception();
+      Collector(count, chunk_paths, layout, output, channels).run();
+    });
+    tracing.join();
   }
+  MPI_Barrier(MPI_COMM_WORLD);  // every rank is done: only now may the output replace anything
+  if (mpi::is_root()) or_fail_run([&] { write_tails(output); });
 }
 
 }  // namespace geotrace::cli
