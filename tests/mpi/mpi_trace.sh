@@ -2,7 +2,8 @@
 # geotrace trace under mpirun (a GEOTRACE_MPI build), against one process of the same binary:
 #   mpi_trace.sh BINARY same NP   every format (json, csv, obj, npy, --summary) byte-identical for
 #                                 NP ranks with --threads 1 and 2, on a closed and an open surface
-#   mpi_trace.sh BINARY errors    bad input and usage errors: one "geotrace:" line, exit 1 or 2, no file
+#   mpi_trace.sh BINARY errors    bad input and usage errors: one "geotrace:" line, exit 1 or 2, no file,
+#                                 also when only rank 1 finds the error
 #   mpi_trace.sh BINARY killed    kill -9 of one rank mid-run (rank 1, then rank 0): mpirun fails,
 #                                 no output and no temporary file left
 set -uo pipefail
@@ -82,6 +83,17 @@ errors() {
   expect_error 2 $ok --out e.json --bogus
   expect_error 2 $ok --threads 0 --out e.json
   expect_error 2 $ok --render e.png
+  # Input only rank 1 cannot read (a node without the file): rank 0 reports rank 1's error.
+  echo "v:1" >seeds.txt
+  "${mpirun[@]}" -np 1 "$binary" trace icosphere:2 --seeds seeds.txt --directions 3 --length 1 --out e.json : \
+    -np 1 "$binary" trace icosphere:2 --seeds elsewhere.txt --directions 3 --length 1 --out e.json 2>err.txt
+  local got=$?
+  [ "$got" = 1 ] || fail "a seeds file rank 1 cannot read: exit $got"
+  [ "$(cat err.txt)" = "geotrace: error: elsewhere.txt: cannot read the seeds file" ] ||
+    fail "a seeds file rank 1 cannot read: stderr was: $(cat err.txt)"
+  [ -e e.json ] && fail "a seeds file rank 1 cannot read: e.json written"
+  rm -f seeds.txt err.txt
+  [ -n "$(ls -A)" ] && fail "a seeds file rank 1 cannot read: left $(ls -A)"
 }
 
 # kill -9 of rank $1 once the batch is under way.
