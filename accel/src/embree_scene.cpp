@@ -13,6 +13,7 @@
 
 #include "geotrace/accel/closest_point.h"
 #include "geotrace/mesh/errors.h"
+#include "embree_ray.h"
 
 namespace geotrace {
 
@@ -192,24 +193,7 @@ std::optional<FloatHit> trace(RTCScene scene, const Mesh& mesh, const Ray& ray, 
                               float tfar) {
   const Vec3 local = ray.origin - mesh.centre;
   const Vec3 unit = ray.dir / ray.length;
-  RTCRayHit rayhit;
-  rayhit.ray.org_x = static_cast<float>(local.x);
-  rayhit.ray.org_y = static_cast<float>(local.y);
-  rayhit.ray.org_z = static_cast<float>(local.z);
-  rayhit.ray.tnear = tnear;
-  rayhit.ray.dir_x = static_cast<float>(unit.x);
-  rayhit.ray.dir_y = static_cast<float>(unit.y);
-  rayhit.ray.dir_z = static_cast<float>(unit.z);
-  rayhit.ray.time = 0.0f;
-  rayhit.ray.tfar = tfar;
-  rayhit.ray.mask = ~0u;
-  rayhit.ray.id = 0;
-  rayhit.ray.flags = 0;
-  rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  rtcIntersect1(scene, &context, &rayhit);
+  const RTCRayHit rayhit = intersect_ray(scene, local, unit, tnear, tfar);
   if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
   return FloatHit{rayhit.hit.primID, rayhit.ray.tfar, rayhit.hit.u, rayhit.hit.v};
 }

@@ -10,6 +10,7 @@
 
 #include "geotrace/accel/embree_scene.h"
 #include "geotrace/mesh/errors.h"
+#include "embree_ray.h"
 
 namespace geotrace {
 
@@ -142,24 +143,7 @@ RenderScene& RenderScene::operator=(RenderScene&&) noexcept = default;
 
 RenderScene::Hit RenderScene::intersect(const Vec3& origin, const Vec3& dir, float tfar) const noexcept {
   const Vec3 local = origin - impl_->centre;
-  RTCRayHit rayhit;
-  rayhit.ray.org_x = static_cast<float>(local.x);
-  rayhit.ray.org_y = static_cast<float>(local.y);
-  rayhit.ray.org_z = static_cast<float>(local.z);
-  rayhit.ray.tnear = 0.0f;
-  rayhit.ray.dir_x = static_cast<float>(dir.x);
-  rayhit.ray.dir_y = static_cast<float>(dir.y);
-  rayhit.ray.dir_z = static_cast<float>(dir.z);
-  rayhit.ray.time = 0.0f;
-  rayhit.ray.tfar = tfar;
-  rayhit.ray.mask = ~0u;
-  rayhit.ray.id = 0;
-  rayhit.ray.flags = 0;
-  rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  rtcIntersect1(impl_->scene.get(), &context, &rayhit);
+  const RTCRayHit rayhit = intersect_ray(impl_->scene.get(), local, dir, 0.0f, tfar);
   Hit hit;
   if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
   hit.kind = rayhit.hit.geomID == kTriangleGeometry ? Hit::Kind::triangle : Hit::Kind::tube;
