@@ -73,38 +73,19 @@ Model MeshArguments::load() const {
   }
 }
 
-std::optional<Quantity> parse_quantity(const std::string& text, std::initializer_list<std::string_view> units) {
-  Quantity q;
-  std::string number = text;
-  for (const std::string_view unit : units)
-    if (number.size() > unit.size() && number.ends_with(unit)) {
-      q.unit = unit;
-      number.resize(number.size() - unit.size());
-      break;
-    }
-  std::size_t used = 0;
-  try {
-    q.value = std::stod(number, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (number.empty() || used != number.size() || !std::isfinite(q.value)) return std::nullopt;
-  return q;
-}
-
 StepChoice parse_step(const std::string& text) {
   if (text == "auto") return {StepControl::automatic, Step{}};
-  const std::optional<Quantity> q = parse_quantity(text, {"h"});
-  if (!q) throw InputError("--step '" + text + "': expected a number, optionally followed by h, or auto");
-  if (!(q->value > 0.0)) throw InputError("--step must be positive, got '" + text + "'");
-  return {StepControl::fixed, q->unit == "h" ? Step::relative(q->value) : Step::absolute(q->value)};
+  const std::optional<Length> step = parse_length(text);
+  if (!step) throw InputError("--step '" + text + "': expected a number, optionally followed by h, or auto");
+  if (!(step->value > 0.0)) throw InputError("--step must be positive, got '" + text + "'");
+  return {StepControl::fixed, *step};
 }
 
 Length parse_tolerance(const std::string& text) {
-  const std::optional<Quantity> q = parse_quantity(text, {"h"});
-  if (!q || !(q->value > 0.0))
+  const std::optional<Length> tolerance = parse_length(text);
+  if (!tolerance || !(tolerance->value > 0.0))
     throw InputError("--tolerance '" + text + "': expected a positive number, optionally followed by h");
-  return q->unit == "h" ? Length::relative(q->value) : Length::absolute(q->value);
+  return *tolerance;
 }
 
 std::string default_tolerance_text() {

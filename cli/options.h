@@ -70,15 +70,6 @@ struct MeshArguments {
   Model load() const;
 };
 
-// A number with an optional unit suffix, "0.0625h" or "1.5px": the number std::stod reads from
-// the whole text before the suffix, finite; the suffix one of `units` (tried in order, each only
-// when a number precedes it), or empty when none ends the text. nullopt when no such number.
-struct Quantity {
-  double value = 0.0;
-  std::string_view unit;
-};
-std::optional<Quantity> parse_quantity(const std::string& text, std::initializer_list<std::string_view> units);
-
 // A step: "auto" (error-controlled) or "0.0625h" (a multiple of the mean edge length h) or an
 // absolute length, positive. Errors name --step (--checker-step's too).
 struct StepChoice {

@@ -189,20 +189,12 @@ Length length_argument(const py::handle& object, const char* name) {
     return Length::absolute(v);
   }
   if (!py::isinstance<py::str>(object)) throw InputError(n + " must be a number or text like '0.0625h'");
-  std::string text = object.cast<std::string>();
-  const bool relative = text.size() > 1 && text.back() == 'h';
-  if (relative) text.pop_back();
-  double value = 0.0;
-  std::size_t used = 0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (text.empty() || used != text.size() || !std::isfinite(value) || !(value > 0.0))
-    throw InputError(n + " '" + object.cast<std::string>() +
+  const std::string text = object.cast<std::string>();
+  const std::optional<Length> length = parse_length(text);
+  if (!length || !(length->value > 0.0))
+    throw InputError(n + " '" + text +
                      "': expected a positive number, optionally followed by h (a multiple of the mean edge length)");
-  return relative ? Length::relative(value) : Length::absolute(value);
+  return *length;
 }
 
 void set_step(TraceOptions& options, const py::handle& step, const py::handle& tolerance) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -85,6 +86,19 @@ std::vector<std::string> enum_names() {
 
 // "auto", "file", "voronoi" or "fitted" (the table above); throws InputError naming the choices otherwise.
 NormalSource parse_normal_source(const std::string& name);
+
+// A number with an optional unit suffix, "0.0625h" or "1.5px": the number std::stod reads from
+// the whole text before the suffix, finite; the suffix one of `units` (tried in order, each only
+// when a number precedes it), or empty when none ends the text. nullopt when no such number.
+struct Quantity {
+  double value = 0.0;
+  std::string_view unit;
+};
+std::optional<Quantity> parse_quantity(const std::string& text, std::initializer_list<std::string_view> units);
+
+// A length as the command line and the Python module write it: "0.0625h" (a multiple of the
+// mean edge length h) or "0.01" (absolute), of either sign; nullopt when the text is neither.
+std::optional<Length> parse_length(const std::string& text);
 
 // The name of a value; to_string(Termination) is declared with its enum in path.h.
 const char* to_string(Method m) noexcept;
