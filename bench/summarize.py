@@ -117,7 +117,7 @@ def family(r):
     return "adaptive" if r["adaptive"] else "fixed"
 
 
-def automatic_step(t1):
+def automatic_step(t1, costs=None):
     a = t1["automatic_step"]
     chosen = a["default_tolerance"]
     h16 = a["h16_sphere"]
@@ -152,7 +152,27 @@ def automatic_step(t1):
              fixed(h16["time_s_paper_workload"], 3), plain(h16["paper_time_s"]), num(h16["speed_vs_paper"], 3),
              plain(h16["speedup_vs_baseline_target"]), plain(h16["baseline_us_per_path"]),
              num(h16["speedup_vs_baseline"], 3), met(speedup_ok)))
+    if costs is not None and not speedup_ok:
+        s += h16_floor(h16, float(find_row(t1["rows"], "sphere", "png1", "h/16")["steps_per_path"]), costs)
     return s
+
+
+def h16_floor(h16, steps, costs):
+    """Why the fixed step cannot be 3x faster: the patch evaluations each of its RK4 steps must make."""
+    ev = costs["patch"]
+    setup = next(float(p["ns"]) for p in costs["parts"] if p["part"] == "png1 path set-up")
+    wanted_us = float(h16["baseline_us_per_path"]) / float(h16["speedup_vs_baseline_target"])
+    # The least an RK4 step on the normal section evaluates: the shape operator at its two new
+    # points (half step, end) and, for the end, one Jacobian (eval) and one residual (position).
+    floor_ns = 2 * float(ev["shape_ns"]) + float(ev["eval_ns"]) + float(ev["position_ns"])
+    floor_us = (steps * floor_ns + setup) / 1e3
+    return ("The target needs at most %s us per path, %s ns per step over its %s steps. The patch evaluations a step "
+            "cannot do without (the shape operator at its half step and its end, one Jacobian and one residual of "
+            "the end's Newton solve) cost %s ns here, so even with nothing else (no projection, no polyline, no "
+            "checks) a path costs %s us: at most x%s over the %s us before issue 13. Reaching x3 at this step needs a "
+            "cheaper patch, not a cheaper tracer; at the same deviation the automatic step is the faster design.\n\n"
+            % (num(wanted_us), fixed(1e3 * (wanted_us - setup / 1e3) / steps, 0), num(steps), fixed(floor_ns, 0),
+               num(floor_us), num(float(h16["baseline_us_per_path"]) / floor_us, 3), plain(h16["baseline_us_per_path"])))
 
 
 def pareto(t1):
@@ -428,7 +448,7 @@ def other_benchmarks(results):
 def summary(results):
     t1, f8, f13, f16, tp, costs = (read(results, n + ".json")
                                    for n in ("table1", "fig8", "fig13", "fig16", "throughput", "costs"))
-    return (header(t1, tp) + "## Targets\n\n" + accuracy(t1, f13) + automatic_step(t1) + speed(tp, costs)
+    return (header(t1, tp) + "## Targets\n\n" + accuracy(t1, f13) + automatic_step(t1, costs) + speed(tp, costs)
             + delta_l(t1) + table1(t1) + pareto(t1) + costs_table(costs) + fig8(f8) + fig13(f13) + fig16(f16)
             + throughput(tp) + other_benchmarks(results))
 
