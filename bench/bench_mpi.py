@@ -19,6 +19,8 @@ import subprocess
 import tempfile
 import time
 
+from machine import cpu_model
+
 WORKLOAD = ["icosphere:3", "--random-seeds", "100", "--directions", "60", "--length", "1.7320508",
             "--step", "0.0625h", "--quiet"]
 QUICK = ["icosphere:3", "--random-seeds", "10", "--directions", "12", "--length", "1.7320508",
@@ -33,16 +35,6 @@ CORES_PER_NODE = 32
 NODES = (1, 8, 64)
 WRITE_BYTES_PER_S = 2e9    # one client writing one stream to a parallel file system (Lustre, GPFS): 1-3 GB/s
 INGEST_BYTES_PER_S = 12e9  # what rank 0's node receives: 100 Gb/s InfiniBand (EDR)
-
-
-def cpu_model():
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return "unknown"
 
 
 def outputs(kind, folder):

@@ -21,6 +21,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "python" / 
 from conftest import icosphere  # noqa: E402  (the test suite's icosphere: one definition)
 
 import geotrace  # noqa: E402
+from machine import cpu_model  # noqa: E402  (bench/machine.py, beside this file)
 
 L = 3 ** 0.5
 
@@ -32,16 +33,6 @@ def best(f, repeat):
         out = f()
         times.append(time.perf_counter() - t)
     return min(times), times, out
-
-
-def cpu_model():
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return "unknown"
 
 
 def main():
