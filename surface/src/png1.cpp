@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -40,13 +41,14 @@ Vec3 boundary_tangent(const Vec3& pa, const Vec3& pb, const Vec3& na, const Vec3
 
 bool parallel(const Vec3& a, const Vec3& b) { return norm(cross(a, b)) <= 1e-12; }
 
-// Pass 1 of the build: per corner (3 f + i), whether its PN panel folds (its two tangent points
-// leave the corner on the wrong side of the normal). Such a corner takes its face's flat normal,
-// in that face only; the neighbours see it (patch_normal) and treat the shared edge as a crease,
-// so the boundary curve stays shared.
-std::vector<std::uint8_t> folded_panels(const HalfedgeMesh& mesh, const CornerNormals& normals, std::size_t& count) {
+// Pass 1 of the build: per face, its flags byte (Png1Surface::kFlipped, and kFoldedCorner << i
+// where corner i's PN panel folds: its two tangent points leave the corner on the wrong side of
+// the normal). Such a corner takes its face's flat normal, in that face only; the neighbours see
+// it (patch_normal) and treat the shared edge as a crease, so the boundary curve stays shared.
+// Returns how many corners fold.
+std::size_t flag_faces(const HalfedgeMesh& mesh, const CornerNormals& normals, std::uint8_t flipped_bit,
+                       std::uint8_t folded_bit, std::vector<std::uint8_t>& flags) {
   const std::size_t nf = mesh.face_count();
-  std::vector<std::uint8_t> fold(3 * nf);
   tbb::combinable<std::size_t> folded;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf), [&](const tbb::blocked_range<std::size_t>& range) {
     for (std::size_t fi = range.begin(); fi != range.end(); ++fi) {
@@ -54,23 +56,35 @@ std::vector<std::uint8_t> folded_panels(const HalfedgeMesh& mesh, const CornerNo
       const auto& cv = mesh.corners(f);
       const double orientation = mesh.flipped(f) ? -1.0 : 1.0;
       const Vec3 P[3] = {mesh.position(cv[0]), mesh.position(cv[1]), mesh.position(cv[2])};
+      std::uint8_t bits = mesh.flipped(f) ? flipped_bit : 0u;
       for (int a = 0; a < 3; ++a) {
         const int b = (a + 1) % 3, c = (a + 2) % 3;
         const Vec3& n = normals.at(f, a);
         const double turn = orientation * dot(cross(pn_tangent(P[a], P[b], n) - P[a], pn_tangent(P[a], P[c], n) - P[a]), n);
-        fold[3 * fi + a] = !(turn > 0.0);
-        folded.local() += fold[3 * fi + a];
+        if (!(turn > 0.0)) bits |= std::uint8_t(folded_bit << a), ++folded.local();
       }
+      flags[fi] = bits;
     }
   });
-  count = folded.combine([](std::size_t x, std::size_t y) { return x + y; });
-  return fold;
+  return folded.combine([](std::size_t x, std::size_t y) { return x + y; });
 }
 
+// Face f's flags byte during pass 2, which sets each face's crease bits while its neighbours
+// read its folded-corner bits.
+std::uint8_t load_flags(std::vector<std::uint8_t>& flags, Face f) {
+  return std::atomic_ref<std::uint8_t>(flags[f.idx()]).load(std::memory_order_relaxed);
+}
+
+// What patch_normal needs of pass 1: its flags and which bit marks a folded corner 0.
+struct Folds {
+  std::vector<std::uint8_t>& flags;
+  std::uint8_t corner0;
+  bool at(Face f, int i) const { return (load_flags(flags, f) >> i) & corner0; }
+};
+
 // The normal a corner's patch uses: its face's own normal where the corner folds.
-Vec3 patch_normal(const HalfedgeMesh& mesh, const CornerNormals& normals, const std::vector<std::uint8_t>& fold, Face f,
-                  int i) {
-  return fold[3 * f.idx() + i] ? mesh.face_normal(f) : normals.at(f, i);
+Vec3 patch_normal(const HalfedgeMesh& mesh, const CornerNormals& normals, const Folds& fold, Face f, int i) {
+  return fold.at(f, i) ? mesh.face_normal(f) : normals.at(f, i);
 }
 
 // Per edge k = (a, b) = (k, k + 1) of a face: the neighbour's normals at a and b where they
@@ -83,7 +97,7 @@ struct EdgeData {
   const Vec3* other_at(int k, int e) const { return differs[k][e] ? &other[k][e] : nullptr; }
 };
 
-EdgeData edge_data(const HalfedgeMesh& mesh, const CornerNormals& normals, const std::vector<std::uint8_t>& fold, Face f,
+EdgeData edge_data(const HalfedgeMesh& mesh, const CornerNormals& normals, const Folds& fold, Face f,
                    const Vec3 N[3], const Vec3& flat, const SurfaceOptions& options) {
   EdgeData out;
   const auto& cv = mesh.corners(f);
@@ -185,30 +199,32 @@ Png1Surface::Png1Surface(const HalfedgeMesh& mesh, const CornerNormals& normals,
     : kind_(options.kind) {
   const std::size_t nf = mesh.face_count();
   face_count_ = nf;
+  flags_.assign(nf, 0);
   patches_.reset(allocate_patches(nf));
-  const std::vector<std::uint8_t> fold = folded_panels(mesh, normals, folded_corners_);
+  folded_corners_ = flag_faces(mesh, normals, kFlipped, kFoldedCorner, flags_);
   tbb::combinable<std::size_t> creases;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf), [&](const tbb::blocked_range<std::size_t>& range) {
     for (std::size_t fi = range.begin(); fi != range.end(); ++fi)
-      creases.local() += build_patch(mesh, normals, fold, Face{std::uint32_t(fi)}, options);
+      creases.local() += build_patch(mesh, normals, Face{std::uint32_t(fi)}, options);
   });
   crease_edges_ = creases.combine([](std::size_t x, std::size_t y) { return x + y; }) / 2;  // seen from both faces
 }
 
-std::size_t Png1Surface::build_patch(const HalfedgeMesh& mesh, const CornerNormals& normals,
-                                     const std::vector<std::uint8_t>& fold, Face f, const SurfaceOptions& options) {
+std::size_t Png1Surface::build_patch(const HalfedgeMesh& mesh, const CornerNormals& normals, Face f,
+                                     const SurfaceOptions& options) {
+  const Folds fold{flags_, kFoldedCorner};
   Patch& p = *new (&patches_[f.idx()]) Patch;
   const auto& cv = mesh.corners(f);
-  p.orientation = mesh.flipped(f) ? -1.0 : 1.0;
+  const double orientation = mesh.flipped(f) ? -1.0 : 1.0;
   Vec3 P[3], N[3];
   for (int i = 0; i < 3; ++i) {
     P[i] = mesh.position(cv[i]);
     N[i] = patch_normal(mesh, normals, fold, f, i);
     p.corner[i] = P[i];
   }
-  const Vec3 flat = p.orientation * normalize(cross(P[1] - P[0], P[2] - P[0]));
+  const Vec3 flat = orientation * normalize(cross(P[1] - P[0], P[2] - P[0]));
   const EdgeData edges = edge_data(mesh, normals, fold, f, N, flat, options);
-  p.creases = edges.creases;
+  std::atomic_ref<std::uint8_t>(flags_[f.idx()]).fetch_or(edges.creases, std::memory_order_relaxed);
   // Boundary tangent points t_ab (next to a toward b) for every ordered corner pair.
   Vec3 T[3][3];
   for (int k = 0; k < 3; ++k) {
@@ -507,7 +523,7 @@ int exact_corner(const Bary& l) {
 inline Vec3 Png1Surface::unit_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv,
                                      const Vec3& n) const noexcept {
   const double len = norm(n), scale = norm2(du) + norm2(dv);
-  if (len > 1e-14 * scale && std::isfinite(len) && std::isfinite(scale)) return patches_[f.idx()].orientation * (n / len);
+  if (len > 1e-14 * scale && std::isfinite(len) && std::isfinite(scale)) return orientation(f) * (n / len);
   return degenerate_normal(f, l, du, dv);
 }
 
@@ -554,17 +570,18 @@ Vec3 plane_normal(const Vec3& a, const Vec3& b) {
 
 Vec3 Png1Surface::degenerate_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv) const noexcept {
   const Patch& p = patches_[f.idx()];
+  const double sign = orientation(f);
   // Rescaled (tangent vectors too large or too small to square), then inside the face.
   Vec3 m = plane_normal(du, dv);
   for (const double k : {1e-7, 1e-5, 1e-3}) {
-    if (norm2(m) > 0.0) return p.orientation * m;
+    if (norm2(m) > 0.0) return sign * m;
     const std::array<double, 3> in{(1 - k) * l[0] + k / 3, (1 - k) * l[1] + k / 3, (1 - k) * l[2] + k / 3};
     const PatchJet<1, double> j(p.corner, p.a, p.b, in);
     m = plane_normal(j.du, j.dv);
   }
-  if (norm2(m) > 0.0) return p.orientation * m;
+  if (norm2(m) > 0.0) return sign * m;
   const Vec3 flat = plane_normal(p.corner[1] - p.corner[0], p.corner[2] - p.corner[0]);
-  return norm2(flat) > 0.0 ? p.orientation * flat : Vec3{0.0, 0.0, 1.0};
+  return norm2(flat) > 0.0 ? sign * flat : Vec3{0.0, 0.0, 1.0};
 }
 
 Vec3 Png1Surface::position(Face f, const std::array<double, 3>& bary) const noexcept {

@@ -113,31 +113,36 @@ class Png1Surface {
   std::size_t crease_edges() const noexcept { return crease_edges_; }
   // True if edge k of face f (from corner k to corner k + 1) is a crease: the tangent planes of
   // the two sides differ there (the tracer projects the tangent when it crosses one).
-  bool is_crease(Face f, int k) const noexcept { return (patches_[f.idx()].creases >> k) & 1u; }
-  static constexpr std::size_t bytes_per_face() noexcept { return sizeof(Patch); }
+  bool is_crease(Face f, int k) const noexcept { return (flags_[f.idx()] >> k) & 1u; }
+  // The patch and the face's flags byte.
+  static constexpr std::size_t bytes_per_face() noexcept { return sizeof(Patch) + sizeof(std::uint8_t); }
 
  private:
   // Per edge k (corners a = k, b = k + 1, c = k + 2): the first rows of the two sub-patches,
   // A shaped like corner a, B like corner b. A[0] is the PN tangent point t_ac, B[2] is t_bc,
-  // A[1] and B[1] are the sub-patches' interior points. For plain PN, A == B.
+  // A[1] and B[1] are the sub-patches' interior points. For plain PN, A == B. The face's
+  // orientation and creases are in flags_: 504 bytes per face instead of 520 with them inside.
   struct Patch {
     std::array<Vec3, 3> corner;
     std::array<std::array<Vec3, 3>, 3> a, b;
-    double orientation;  // +1, or -1 where the input corner order runs against the face's winding
-    std::uint8_t creases = 0;  // bit k: edge k (corners k, k + 1) is a crease edge
   };
+  // Per face: bit k (k < 3) edge k (corners k, k + 1) is a crease edge; kFlipped, the input
+  // corner order runs against the face's winding; kFoldedCorner << i, corner i's PN panel folds
+  // (the patch uses the face's flat normal there). The fold bits live here rather than in an
+  // array of their own for the build: 3 MB less at the peak of a million faces.
+  static constexpr std::uint8_t kFlipped = 1u << 3, kFoldedCorner = 1u << 4;
   // Raw storage, constructed patch by patch inside the parallel build (a value-initialised
-  // vector would zero 520 B per face serially first), its pages faulted in by one madvise
-  // (allocate_patches). On a million faces the page faults of the fresh 520 MB cost about as
+  // vector would zero 504 B per face serially first), its pages faulted in by one madvise
+  // (allocate_patches). On a million faces the page faults of the fresh 505 MB cost about as
   // much as the build itself.
   struct FreePatches {
     void operator()(Patch* p) const noexcept;
   };
   static Patch* allocate_patches(std::size_t n);
-  // Constructs face f's patch in patches_ (`fold`: the corners whose PN panel folds, which use
-  // their face's flat normal); returns how many of its edges are creases.
-  std::size_t build_patch(const HalfedgeMesh& mesh, const CornerNormals& normals, const std::vector<std::uint8_t>& fold,
-                          Face f, const SurfaceOptions& options);
+  // Constructs face f's patch in patches_ and sets its crease bits (corners whose PN panel
+  // folds, flagged in flags_, use their face's flat normal); returns how many of its edges are
+  // creases.
+  std::size_t build_patch(const HalfedgeMesh& mesh, const CornerNormals& normals, Face f, const SurfaceOptions& options);
   ShapeSample shape_by_differences(Face f, const std::array<double, 3>& l) const noexcept;
   // The unit normal for the tangent vectors du, dv at l: their cross product n, or where they are
   // parallel (a cusp: the corner of a folded panel whose two edges are creases along one line,
@@ -146,7 +151,10 @@ class Png1Surface {
   Vec3 unit_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv, const Vec3& n) const noexcept;
   // unit_normal() where n is too short against du, dv (or they cannot be squared).
   Vec3 degenerate_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv) const noexcept;
+  // +1, or -1 where the input corner order runs against the face's winding.
+  double orientation(Face f) const noexcept { return flags_[f.idx()] & kFlipped ? -1.0 : 1.0; }
   std::unique_ptr<Patch[], FreePatches> patches_;
+  std::vector<std::uint8_t> flags_;
   std::size_t face_count_ = 0;
   SurfaceKind kind_ = SurfaceKind::png1;
   std::size_t folded_corners_ = 0, crease_edges_ = 0;
