@@ -2,6 +2,10 @@
 
 #include <tbb/task_group.h>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include <algorithm>
 #include <utility>
 
@@ -16,6 +20,15 @@ namespace {
 template <class T>
 void release(std::vector<T>& v) {
   std::vector<T>().swap(v);
+}
+
+// Hands the heap's free pages back to the system before the surface's patches are allocated.
+// glibc keeps what the build and normals freed below its (self-raising) mmap threshold: on the
+// 1M-face torus 12 MB of `geotrace info`'s peak resident memory (674,236-674,296 -> 658,948-660,932 kB).
+void return_free_heap() noexcept {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
 }
 
 }  // namespace
@@ -35,7 +48,7 @@ Model make_model(TriangleSoup soup, const LoadOptions& options) {
   model.report_ = std::move(built.report);
   // The BVH needs only the mesh's positions and corners (the scene views them; the model keeps
   // both alive together): build it while the mesh is checked and the normals are computed, and
-  // finish it before the surface's 520 bytes per face are allocated, so that Embree's build
+  // finish it before the surface's 505 bytes per face are allocated, so that Embree's build
   // buffers never add to that peak (overlapping the surface, they made the peak of `geotrace
   // info` on a million faces vary from 756 to 912 MB with the threads' timing).
   const HalfedgeMesh& mesh = model.mesh_;
@@ -49,7 +62,7 @@ Model make_model(TriangleSoup soup, const LoadOptions& options) {
     model.file_has_normals_ = !soup.corner_normals.empty() &&
                               std::all_of(soup.corner_normals.begin(), soup.corner_normals.end(),
                                           [](const Vec3& n) { return n != Vec3{}; });
-    // The mesh holds the soup's geometry now: free it before the surface's 520 bytes per face
+    // The mesh holds the soup's geometry now: free it before the surface's 505 bytes per face
     // (36 bytes per face; on a million faces peak memory falls by as much).
     release(soup.positions);
     release(soup.triangles);
@@ -62,6 +75,7 @@ Model make_model(TriangleSoup soup, const LoadOptions& options) {
     throw;
   }
   group.wait();
+  return_free_heap();
   model.surface_ = Png1Surface(mesh, model.normals_, options.surface);
   return model;
 }
