@@ -48,7 +48,7 @@ Model make_model(TriangleSoup soup, const LoadOptions& options) {
   model.report_ = std::move(built.report);
   // The BVH needs only the mesh's positions and corners (the scene views them; the model keeps
   // both alive together): build it while the mesh is checked and the normals are computed, and
-  // finish it before the surface's 505 bytes per face are allocated, so that Embree's build
+  // finish it before the surface's 433 bytes per face are allocated, so that Embree's build
   // buffers never add to that peak (overlapping the surface, they made the peak of `geotrace
   // info` on a million faces vary from 756 to 912 MB with the threads' timing).
   const HalfedgeMesh& mesh = model.mesh_;
@@ -62,7 +62,7 @@ Model make_model(TriangleSoup soup, const LoadOptions& options) {
     model.file_has_normals_ = !soup.corner_normals.empty() &&
                               std::all_of(soup.corner_normals.begin(), soup.corner_normals.end(),
                                           [](const Vec3& n) { return n != Vec3{}; });
-    // The mesh holds the soup's geometry now: free it before the surface's 505 bytes per face
+    // The mesh holds the soup's geometry now: free it before the surface's 433 bytes per face
     // (36 bytes per face; on a million faces peak memory falls by as much).
     release(soup.positions);
     release(soup.triangles);

@@ -199,6 +199,8 @@ Png1Surface::Png1Surface(const HalfedgeMesh& mesh, const CornerNormals& normals,
     : kind_(options.kind) {
   const std::size_t nf = mesh.face_count();
   face_count_ = nf;
+  positions_ = mesh.positions();
+  face_corners_ = mesh.face_corners();
   flags_.assign(nf, 0);
   patches_.reset(allocate_patches(nf));
   folded_corners_ = flag_faces(mesh, normals, kFlipped, kFoldedCorner, flags_);
@@ -220,7 +222,6 @@ std::size_t Png1Surface::build_patch(const HalfedgeMesh& mesh, const CornerNorma
   for (int i = 0; i < 3; ++i) {
     P[i] = mesh.position(cv[i]);
     N[i] = patch_normal(mesh, normals, fold, f, i);
-    p.corner[i] = P[i];
   }
   const Vec3 flat = orientation * normalize(cross(P[1] - P[0], P[2] - P[0]));
   const EdgeData edges = edge_data(mesh, normals, fold, f, N, flat, options);
@@ -529,19 +530,20 @@ inline Vec3 Png1Surface::unit_normal(Face f, const std::array<double, 3>& l, con
 
 SurfaceSample Png1Surface::eval(Face f, const std::array<double, 3>& bary) const noexcept {
   const Patch& p = patches_[f.idx()];
+  const std::array<Vec3, 3> corner = corner_points(f);
   SurfaceSample out;
   if (const int c = exact_corner(bary); c >= 0) {
     // At a corner (enter_fan's and a path's start at a vertex) the patch is its corner with
     // barycentric partials 3 x the control points next to it, the tangent points at omega(0) = 0
     // (PatchJet's numbers there, without the blends).
-    const Vec3 next[3][3] = {{p.corner[0], p.b[2][2], p.a[0][0]},
-                             {p.a[1][0], p.corner[1], p.b[0][2]},
-                             {p.b[1][2], p.a[2][0], p.corner[2]}};
-    out.position = p.corner[c];
+    const Vec3 next[3][3] = {{corner[0], p.b[2][2], p.a[0][0]},
+                             {p.a[1][0], corner[1], p.b[0][2]},
+                             {p.b[1][2], p.a[2][0], corner[2]}};
+    out.position = corner[c];
     out.du = 3.0 * next[c][1] - 3.0 * next[c][0];
     out.dv = 3.0 * next[c][2] - 3.0 * next[c][0];
   } else {
-    const PatchJet<1, double> j(p.corner, p.a, p.b, bary);
+    const PatchJet<1, double> j(corner, p.a, p.b, bary);
     out.position = j.S;
     out.du = j.du;
     out.dv = j.dv;
@@ -570,23 +572,24 @@ Vec3 plane_normal(const Vec3& a, const Vec3& b) {
 
 Vec3 Png1Surface::degenerate_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv) const noexcept {
   const Patch& p = patches_[f.idx()];
+  const std::array<Vec3, 3> corner = corner_points(f);
   const double sign = orientation(f);
   // Rescaled (tangent vectors too large or too small to square), then inside the face.
   Vec3 m = plane_normal(du, dv);
   for (const double k : {1e-7, 1e-5, 1e-3}) {
     if (norm2(m) > 0.0) return sign * m;
     const std::array<double, 3> in{(1 - k) * l[0] + k / 3, (1 - k) * l[1] + k / 3, (1 - k) * l[2] + k / 3};
-    const PatchJet<1, double> j(p.corner, p.a, p.b, in);
+    const PatchJet<1, double> j(corner, p.a, p.b, in);
     m = plane_normal(j.du, j.dv);
   }
   if (norm2(m) > 0.0) return sign * m;
-  const Vec3 flat = plane_normal(p.corner[1] - p.corner[0], p.corner[2] - p.corner[0]);
+  const Vec3 flat = plane_normal(corner[1] - corner[0], corner[2] - corner[0]);
   return norm2(flat) > 0.0 ? sign * flat : Vec3{0.0, 0.0, 1.0};
 }
 
 Vec3 Png1Surface::position(Face f, const std::array<double, 3>& bary) const noexcept {
   const Patch& p = patches_[f.idx()];
-  return PatchJet<0, double>(p.corner, p.a, p.b, bary).S;
+  return PatchJet<0, double>(corner_points(f), p.a, p.b, bary).S;
 }
 
 namespace {
@@ -627,7 +630,7 @@ Png1Surface::ShapeSample Png1Surface::shape(Face f, const std::array<double, 3>&
   const Bary l = bary;
   if (at_corner(l)) return shape_by_differences(f, bary);
   // The sample, then II from the second partials' normal components.
-  const PatchJet<2, double> j(p.corner, p.a, p.b, l);
+  const PatchJet<2, double> j(corner_points(f), p.a, p.b, l);
   ShapeSample out;
   SurfaceSample& s = out.sample;
   s.position = j.S;
@@ -651,10 +654,11 @@ void Png1Surface::shape_pair(Face f, const std::array<double, 3>& l, Face g, con
   // Lane 0 is (f, l), lane 1 (g, m).
   const Patch &p = patches_[f.idx()], &q = patches_[g.idx()];
   using Jet2 = PatchJet<2, Lanes>;
+  const std::array<Vec3, 3> pc = corner_points(f), qc = corner_points(g);
   std::array<Vec3x2, 3> corner;
   Jet2::Rows a, b;
   for (int i = 0; i < 3; ++i) {
-    corner[i] = pack(p.corner[i], q.corner[i]);
+    corner[i] = pack(pc[i], qc[i]);
     for (int k = 0; k < 3; ++k) a[i][k] = pack(p.a[i][k], q.a[i][k]), b[i][k] = pack(p.b[i][k], q.b[i][k]);
   }
   const Jet2 j(corner, a, b, {Lanes{l[0], m[0]}, Lanes{l[1], m[1]}, Lanes{l[2], m[2]}});

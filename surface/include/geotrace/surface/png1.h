@@ -34,6 +34,7 @@
 #include <cstdint>
 #include <memory>
 #include <new>
+#include <span>
 #include <vector>
 
 #include "geotrace/mesh/halfedge_mesh.h"
@@ -61,7 +62,8 @@ struct SurfaceSample {
 class Png1Surface {
  public:
   Png1Surface() = default;
-  // Builds every patch in parallel (oneTBB); O(F).
+  // Builds every patch in parallel (oneTBB); O(F). The surface views the mesh's positions and
+  // corners: `mesh` must outlive it.
   Png1Surface(const HalfedgeMesh& mesh, const CornerNormals& normals, const SurfaceOptions& options = {});
 
   // The patch of face f at barycentrics l (l may leave the face by round-off; finite always).
@@ -104,7 +106,7 @@ class Png1Surface {
     // has t_20 = B[1][2], t_02 = A[0][0].
     const Patch& p = patches_[f.idx()];
     const int next = (k + 1) % 3, after = (k + 2) % 3;
-    return {p.corner[k], p.b[after][2], p.a[next][0], p.corner[next]};
+    return {corner_point(f, k), p.b[after][2], p.a[next][0], corner_point(f, next)};
   }
 
   SurfaceKind kind() const noexcept { return kind_; }
@@ -114,16 +116,17 @@ class Png1Surface {
   // True if edge k of face f (from corner k to corner k + 1) is a crease: the tangent planes of
   // the two sides differ there (the tracer projects the tangent when it crosses one).
   bool is_crease(Face f, int k) const noexcept { return (flags_[f.idx()] >> k) & 1u; }
-  // The patch and the face's flags byte.
+  // The patch and the face's flags byte; the corner points are the mesh's own positions.
   static constexpr std::size_t bytes_per_face() noexcept { return sizeof(Patch) + sizeof(std::uint8_t); }
 
  private:
   // Per edge k (corners a = k, b = k + 1, c = k + 2): the first rows of the two sub-patches,
   // A shaped like corner a, B like corner b. A[0] is the PN tangent point t_ac, B[2] is t_bc,
-  // A[1] and B[1] are the sub-patches' interior points. For plain PN, A == B. The face's
-  // orientation and creases are in flags_: 504 bytes per face instead of 520 with them inside.
+  // A[1] and B[1] are the sub-patches' interior points. For plain PN, A == B. The patch's
+  // corners are the mesh's positions (corner_point) and its orientation and creases are in
+  // flags_: 432 bytes per face instead of 520 with them inside (on a million faces, 88 MB less
+  // memory to hold and to fault in).
   struct Patch {
-    std::array<Vec3, 3> corner;
     std::array<std::array<Vec3, 3>, 3> a, b;
   };
   // Per face: bit k (k < 3) edge k (corners k, k + 1) is a crease edge; kFlipped, the input
@@ -132,8 +135,8 @@ class Png1Surface {
   // array of their own for the build: 3 MB less at the peak of a million faces.
   static constexpr std::uint8_t kFlipped = 1u << 3, kFoldedCorner = 1u << 4;
   // Raw storage, constructed patch by patch inside the parallel build (a value-initialised
-  // vector would zero 504 B per face serially first), its pages faulted in by one madvise
-  // (allocate_patches). On a million faces the page faults of the fresh 505 MB cost about as
+  // vector would zero 432 B per face serially first), its pages faulted in by one madvise
+  // (allocate_patches). On a million faces the page faults of the fresh 433 MB cost about as
   // much as the build itself.
   struct FreePatches {
     void operator()(Patch* p) const noexcept;
@@ -151,10 +154,22 @@ class Png1Surface {
   Vec3 unit_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv, const Vec3& n) const noexcept;
   // unit_normal() where n is too short against du, dv (or they cannot be squared).
   Vec3 degenerate_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv) const noexcept;
+  // Corner k of face f: the mesh's position, which the patch interpolates. Gathering them costs
+  // about 13 instructions per evaluation: bench_speed --paths 300 (the h/16 sphere workload)
+  // traces in 601.5M instructions instead of 594.2M with the corners inside the patch (+1.2%).
+  const Vec3& corner_point(Face f, int k) const noexcept { return positions_[face_corners_[f.idx()][k].idx()]; }
+  std::array<Vec3, 3> corner_points(Face f) const noexcept {
+    const auto& c = face_corners_[f.idx()];
+    return {positions_[c[0].idx()], positions_[c[1].idx()], positions_[c[2].idx()]};
+  }
   // +1, or -1 where the input corner order runs against the face's winding.
   double orientation(Face f) const noexcept { return flags_[f.idx()] & kFlipped ? -1.0 : 1.0; }
   std::unique_ptr<Patch[], FreePatches> patches_;
   std::vector<std::uint8_t> flags_;
+  // The mesh's positions and face corners, viewed: the mesh must outlive the surface (Model
+  // declares it first). Spans of the vectors' storage stay valid when the mesh is moved.
+  std::span<const Vec3> positions_;
+  std::span<const std::array<Vertex, 3>> face_corners_;
   std::size_t face_count_ = 0;
   SurfaceKind kind_ = SurfaceKind::png1;
   std::size_t folded_corners_ = 0, crease_edges_ = 0;
