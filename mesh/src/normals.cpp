@@ -255,6 +255,8 @@ CornerNormals compute_corner_normals(const HalfedgeMesh& mesh, std::span<const V
   for (std::size_t v = 0; v < nv; ++v)
     if (fallback[v])
       for ([[maybe_unused]] const Dart d : mesh.faces_around(Vertex(std::uint32_t(v)))) ++out.fallback_corners;
+  out.face_corners = mesh.face_corners();
+  if (slots == nv) std::vector<std::uint32_t>().swap(out.index);  // every corner is its vertex's: index[c] = its vertex
   return out;
 }
 

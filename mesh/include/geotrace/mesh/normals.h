@@ -37,8 +37,10 @@ struct CornerNormals {
   // its face's own half-edge winding. All corners of one vertex carry the same normal up to the
   // sign of their face relative to the vertex fan, so the result never depends on the sign of
   // a file normal or on which way a face of a non-orientable surface winds.
-  const Vec3& at(Face f, int corner) const noexcept { return values[index[3 * f.idx() + corner]]; }
-  std::size_t corner_count() const noexcept { return index.size(); }
+  const Vec3& at(Face f, int corner) const noexcept {
+    return values[index.empty() ? face_corners[f.idx()][corner].idx() : index[3 * f.idx() + corner]];
+  }
+  std::size_t corner_count() const noexcept { return index.empty() ? 3 * face_corners.size() : index.size(); }
 
   NormalSource source = NormalSource::voronoi;  // what was used: file, voronoi or fitted
   // Corners whose vertex normal was degenerate (the fan's weighted normals cancel); they carry
@@ -57,9 +59,12 @@ struct CornerNormals {
   // then, vertex by vertex, the normals of the corners that differ from it in any bit (the face
   // normal where a fan cancels, the negated normal on faces wound against the fan, a file normal
   // that is not its vertex's). With true vertex normals that is 4 bytes per corner and 24 per
-  // vertex instead of 24 per corner: 72 -> 24 MB on a million faces.
+  // vertex instead of 24 per corner: 72 -> 24 MB on a million faces. Where no corner differs,
+  // index is empty and corner 3 * face + i reads values[face_corners[face][i]], the mesh's own
+  // corners (viewed: the mesh must outlive the normals; the Model declares it first): 24 -> 12 MB.
   std::vector<std::uint32_t> index;
   std::vector<Vec3> values;
+  std::span<const std::array<Vertex, 3>> face_corners;
 };
 
 // The mixed Voronoi area of each face corner (three per face, input corner order). The areas
