@@ -177,16 +177,22 @@ void sub_patch_rows(SurfaceKind kind, const Vec3 P[3], const Vec3 N[3], const Ve
 Png1Surface::Patch* Png1Surface::allocate_patches(std::size_t n) {
   const std::size_t bytes = std::max<std::size_t>(n, 1) * sizeof(Patch);
   void* p = ::operator new[](bytes, std::align_val_t(alignof(Patch)));
-  // Fault the pages in with one call (Linux 5.14 and later; elsewhere the faults come one page at
-  // a time, as before): for `geotrace info` on a million faces, 1.7-2.0 -> 0.9-1.2 s of system
-  // time on a KVM guest, where each page fault is a trap. (Transparent huge pages, asked for with
+  // Fault the pages in ahead (Linux 5.14 and later; elsewhere the faults come one page at a time,
+  // as before): for `geotrace info` on a million faces, 1.7-2.0 -> 0.9-1.2 s of system time on a
+  // KVM guest, where each page fault is a trap. In 8 MB pieces on all threads rather than one
+  // call: the surface phase of a million faces 0.616 -> 0.578 s, geotrace info 1.52-1.67 ->
+  // 1.48-1.61 s (6 interleaved pairs, 5 faster). (Transparent huge pages, asked for with
   // MADV_HUGEPAGE, made a million-face build 3x slower in one run here: the kernel compacts
   // memory on the faults.)
 #ifdef MADV_POPULATE_WRITE
-  constexpr std::uintptr_t page = 4096;
+  constexpr std::uintptr_t page = 4096, chunk = std::uintptr_t(8) << 20;
   const auto begin = (reinterpret_cast<std::uintptr_t>(p) + page - 1) / page * page;
   const auto end = (reinterpret_cast<std::uintptr_t>(p) + bytes) / page * page;
-  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);  // a hint: failure is harmless
+  if (end > begin)
+    tbb::parallel_for(std::uintptr_t(0), (end - begin + chunk - 1) / chunk, [&](std::uintptr_t i) {
+      const auto from = begin + i * chunk, to = std::min(end, from + chunk);
+      madvise(reinterpret_cast<void*>(from), to - from, MADV_POPULATE_WRITE);  // a hint: failure is harmless
+    });
 #endif
   return static_cast<Patch*>(p);
 }
