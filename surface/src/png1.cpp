@@ -330,7 +330,8 @@ class PatchJet {
   using Rows = std::array<std::array<V, 3>, 3>;
   V S, du, dv;
 
-  PatchJet(const std::array<V, 3>& corner, const Rows& A, const Rows& B, const std::array<T, 3>& l) noexcept
+  // `corner`: the patch's corner points, where they are (the mesh's positions: not copied).
+  PatchJet(const std::array<const V*, 3>& corner, const Rows& A, const Rows& B, const std::array<T, 3>& l) noexcept
       : corner_(corner), A_(A), l_(l) {
     const T a = l[0], b = l[1], c = l[2];
     // Edge k = (a, b) opposite c: t_ac = A[k][0] -> B[k][0] with omega(l_b), t_bc = B[k][2] -> A[k][2]
@@ -357,7 +358,7 @@ class PatchJet {
     interior<0, 0, 1>(A[0][1], B[0][1]);
     interior<1, 1, 2>(A[1][1], B[1][1]);
     interior<2, 2, 0>(A[2][1], B[2][1]);
-    const V &c300 = corner[0], &c030 = corner[1], &c003 = corner[2];
+    const V &c300 = *corner[0], &c030 = *corner[1], &c003 = *corner[2];
     const T aa = a * a, bb = b * b, cc = c * c, ab = a * b, bc = b * c, ac = a * c;
     B111_ = 6.0 * ab * c;
     S = (aa * a) * c300 + (bb * b) * c030 + (cc * c) * c003 +
@@ -400,7 +401,7 @@ class PatchJet {
     uv += Bd[0] * n111d[1] + Bd[1] * n111d[0] + B111_ * n111dd[1];
     vv += 2.0 * Bd[1] * n111d[1] + B111_ * n111dd[2];
     // The polynomial (control net at l) along N: its barycentric second partials, then the chart's.
-    const T n300 = dot(corner_[0], N), n030 = dot(corner_[1], N), n003 = dot(corner_[2], N);
+    const T n300 = dot(*corner_[0], N), n030 = dot(*corner_[1], N), n003 = dot(*corner_[2], N);
     const T n201 = dot(t_[0].cp, N), n021 = dot(t_[1].cp, N), n120 = dot(t_[2].cp, N), n102 = dot(t_[3].cp, N),
             n012 = dot(t_[4].cp, N), n210 = dot(t_[5].cp, N);
     const T d00 = a * n300 + b * n210 + c * n201, d11 = a * n120 + b * n030 + c * n021,
@@ -504,7 +505,7 @@ class PatchJet {
   }
 
   using Mask = decltype(T{} > 0.0 || T{} < 0.0);
-  const std::array<V, 3>& corner_;
+  const std::array<const V*, 3> corner_;
   const Rows& A_;
   const std::array<T, 3> l_;
   TangentTerm<T> t_[6];
@@ -536,9 +537,9 @@ inline Vec3 Png1Surface::unit_normal(Face f, const std::array<double, 3>& l, con
 
 SurfaceSample Png1Surface::eval(Face f, const std::array<double, 3>& bary) const noexcept {
   const Patch& p = patches_[f.idx()];
-  const std::array<Vec3, 3> corner = corner_points(f);
   SurfaceSample out;
   if (const int c = exact_corner(bary); c >= 0) {
+    const std::array<Vec3, 3> corner = corner_points(f);
     // At a corner (enter_fan's and a path's start at a vertex) the patch is its corner with
     // barycentric partials 3 x the control points next to it, the tangent points at omega(0) = 0
     // (PatchJet's numbers there, without the blends).
@@ -549,7 +550,7 @@ SurfaceSample Png1Surface::eval(Face f, const std::array<double, 3>& bary) const
     out.du = 3.0 * next[c][1] - 3.0 * next[c][0];
     out.dv = 3.0 * next[c][2] - 3.0 * next[c][0];
   } else {
-    const PatchJet<1, double> j(corner, p.a, p.b, bary);
+    const PatchJet<1, double> j(corner_addresses(f), p.a, p.b, bary);
     out.position = j.S;
     out.du = j.du;
     out.dv = j.dv;
@@ -585,7 +586,7 @@ Vec3 Png1Surface::degenerate_normal(Face f, const std::array<double, 3>& l, cons
   for (const double k : {1e-7, 1e-5, 1e-3}) {
     if (norm2(m) > 0.0) return sign * m;
     const std::array<double, 3> in{(1 - k) * l[0] + k / 3, (1 - k) * l[1] + k / 3, (1 - k) * l[2] + k / 3};
-    const PatchJet<1, double> j(corner, p.a, p.b, in);
+    const PatchJet<1, double> j(corner_addresses(f), p.a, p.b, in);
     m = plane_normal(j.du, j.dv);
   }
   if (norm2(m) > 0.0) return sign * m;
@@ -595,7 +596,7 @@ Vec3 Png1Surface::degenerate_normal(Face f, const std::array<double, 3>& l, cons
 
 Vec3 Png1Surface::position(Face f, const std::array<double, 3>& bary) const noexcept {
   const Patch& p = patches_[f.idx()];
-  return PatchJet<0, double>(corner_points(f), p.a, p.b, bary).S;
+  return PatchJet<0, double>(corner_addresses(f), p.a, p.b, bary).S;
 }
 
 namespace {
@@ -636,7 +637,7 @@ Png1Surface::ShapeSample Png1Surface::shape(Face f, const std::array<double, 3>&
   const Bary l = bary;
   if (at_corner(l)) return shape_by_differences(f, bary);
   // The sample, then II from the second partials' normal components.
-  const PatchJet<2, double> j(corner_points(f), p.a, p.b, l);
+  const PatchJet<2, double> j(corner_addresses(f), p.a, p.b, l);
   ShapeSample out;
   SurfaceSample& s = out.sample;
   s.position = j.S;
@@ -667,7 +668,7 @@ void Png1Surface::shape_pair(Face f, const std::array<double, 3>& l, Face g, con
     corner[i] = pack(pc[i], qc[i]);
     for (int k = 0; k < 3; ++k) a[i][k] = pack(p.a[i][k], q.a[i][k]), b[i][k] = pack(p.b[i][k], q.b[i][k]);
   }
-  const Jet2 j(corner, a, b, {Lanes{l[0], m[0]}, Lanes{l[1], m[1]}, Lanes{l[2], m[2]}});
+  const Jet2 j({&corner[0], &corner[1], &corner[2]}, a, b, {Lanes{l[0], m[0]}, Lanes{l[1], m[1]}, Lanes{l[2], m[2]}});
   ShapeSample* out[2] = {&at_f, &at_g};
   const Face face[2] = {f, g};
   const Bary bary[2] = {l, m};

@@ -154,10 +154,13 @@ class Png1Surface {
   Vec3 unit_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv, const Vec3& n) const noexcept;
   // unit_normal() where n is too short against du, dv (or they cannot be squared).
   Vec3 degenerate_normal(Face f, const std::array<double, 3>& l, const Vec3& du, const Vec3& dv) const noexcept;
-  // Corner k of face f: the mesh's position, which the patch interpolates. Gathering them costs
-  // about 13 instructions per evaluation: bench_speed --paths 300 (the h/16 sphere workload)
-  // traces in 601.5M instructions instead of 594.2M with the corners inside the patch (+1.2%).
+  // Corner k of face f: the mesh's position, which the patch interpolates.
   const Vec3& corner_point(Face f, int k) const noexcept { return positions_[face_corners_[f.idx()][k].idx()]; }
+  // Where the three are, which the patch kernel reads in place (PatchJet).
+  std::array<const Vec3*, 3> corner_addresses(Face f) const noexcept {
+    const auto& c = face_corners_[f.idx()];
+    return {&positions_[c[0].idx()], &positions_[c[1].idx()], &positions_[c[2].idx()]};
+  }
   std::array<Vec3, 3> corner_points(Face f) const noexcept {
     const auto& c = face_corners_[f.idx()];
     return {positions_[c[0].idx()], positions_[c[1].idx()], positions_[c[2].idx()]};
