@@ -65,6 +65,7 @@ nlohmann::json run_paper_workload(const std::string& name, const Model& m, doubl
     options.threads = threads;
     options.trace.length = std::sqrt(3.0);
     options.trace.step = Step::absolute(step_in_h * m.mean_edge_length());
+    options.trace.control = StepControl::fixed;
     std::size_t steps = 0;
     const auto t0 = std::chrono::steady_clock::now();
     trace_batch(
@@ -90,6 +91,7 @@ double batch_peak(const Model& m, std::size_t count) {
   BatchOptions options;
   options.trace.length = 0.05;
   options.trace.step = Step::absolute(m.mean_edge_length() / 2);
+  options.trace.control = StepControl::fixed;
   std::ofstream sink("/dev/null");
   SummaryWriter summary(sink);
   trace_batch(

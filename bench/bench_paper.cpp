@@ -197,6 +197,7 @@ BatchOptions batch_options(Method method, double length, double step, bool adapt
   o.threads = threads;
   o.trace.length = length;
   o.trace.step = Step::absolute(step);
+  o.trace.control = StepControl::fixed;
   o.trace.adaptive = adaptive;
   return o;
 }

@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
     options.threads = 2;
     options.trace.length = std::sqrt(3.0);
     options.trace.step = Step::absolute(0.25 * model.mean_edge_length());
+    options.trace.control = StepControl::fixed;
     const double tolerance = polyline_tolerance(model, render_options);
     std::vector<RenderPath> paths;
     std::size_t points = 0, kept = 0;

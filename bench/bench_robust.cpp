@@ -188,6 +188,7 @@ Input make_input(const MeshCase& m, const Config& cfg, std::size_t index, Method
   in.options.length = 10.0 * m.diameter * (1.0 - unit(rng));
   const double lo = std::log2(cfg.step_range[0]), hi = std::log2(cfg.step_range[1]);
   in.options.step = Step::absolute(m.model.mean_edge_length() * std::exp2(lo + (hi - lo) * unit(rng)));
+  in.options.control = StepControl::fixed;
   in.options.projection = rng() % 4 == 0 ? Projection::parametric : Projection::normal;
   in.options.adaptive = rng() % 8 == 0;
   // Drawn last, so the draws above (and straightest's inputs) are those of the fixed-step mix.

@@ -122,6 +122,7 @@ int main(int argc, char** argv) {
   options.threads = 1;
   options.trace.length = length;
   options.trace.step = Step::absolute(model.mean_edge_length() / div);
+  options.trace.control = StepControl::fixed;
   options.trace.adaptive = adaptive;
   if (tolerance > 0.0) {
     options.trace.control = StepControl::automatic;
@@ -157,6 +158,7 @@ int main(int argc, char** argv) {
   if (reference) {  // the tracer's own error: end points against the same paths at step h/128
     TraceOptions fine = options.trace;
     fine.step = Step::absolute(model.mean_edge_length() / 128);
+    fine.control = StepControl::fixed;
     fine.adaptive = false;
     double sum = 0.0, worst = 0.0;
     std::size_t n = 0;

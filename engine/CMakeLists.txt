@@ -1,6 +1,7 @@
 add_library(geotrace_engine
   src/model.cpp
   src/seed.cpp
+  src/path.cpp
   src/trace.cpp
   src/png1/tracer.cpp
   src/png1/step_solver.cpp

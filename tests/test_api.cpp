@@ -69,21 +69,32 @@ TEST_CASE("api: typed seeds reject bad ids, parameters and barycentrics with Inp
   CHECK_THROWS_WITH_AS(vertex_point(lonely, 42), "vertex 42 is not used by any face", InputError);
 }
 
-TEST_CASE("api: TraceOptions with only length set steps at h/16 on M-hat") {
+TEST_CASE("api: TraceOptions with only length set takes the automatic step at 1e-4 h, and fixed steps of h/16 on request") {
   const Model m = exact(make_icosphere(3));
   TraceOptions options;
   options.length = 0.5;
-  CHECK(options.step.length(m.mean_edge_length()) == m.mean_edge_length() / 16);
+  CHECK(options.control == StepControl::automatic);
+  CHECK(options.tolerance.length(m.mean_edge_length()) == 1e-4 * m.mean_edge_length());
   const SurfacePoint seed = vertex_point(m, 0);
-  const GeodesicPath path = trace(m, Method::png1, seed, direction_at_angle(m, seed, 0.0), options);
+  const Vec3 direction = direction_at_angle(m, seed, 0.0);
+  const GeodesicPath path = trace(m, Method::png1, seed, direction, options);
   CHECK(path.termination == Termination::length);
-  CHECK(path.steps == std::size_t(std::ceil(0.5 / (m.mean_edge_length() / 16))));
-  // The same path with the step given as an absolute length of h/16: identical points.
-  TraceOptions absolute = options;
+  // The same as asking for the automatic step at the default tolerance by name: identical points.
+  const GeodesicPath named = trace(m, Method::png1, seed, direction,
+                                   {.length = 0.5, .control = StepControl::automatic, .tolerance = Length::relative(1e-4)});
+  REQUIRE(named.points.size() == path.points.size());
+  for (std::size_t i = 0; i < path.points.size(); ++i) CHECK(named.points[i].xyz == path.points[i].xyz);
+  // Fixed steps: the step's default is h/16, and an absolute h/16 traces the same points.
+  TraceOptions fixed = options;
+  fixed.control = StepControl::fixed;
+  CHECK(fixed.step.length(m.mean_edge_length()) == m.mean_edge_length() / 16);
+  const GeodesicPath sixteenths = trace(m, Method::png1, seed, direction, fixed);
+  CHECK(sixteenths.steps == std::size_t(std::ceil(0.5 / (m.mean_edge_length() / 16))));
+  TraceOptions absolute = fixed;
   absolute.step = Step::absolute(m.mean_edge_length() / 16);
-  const GeodesicPath same = trace(m, Method::png1, seed, direction_at_angle(m, seed, 0.0), absolute);
-  REQUIRE(same.points.size() == path.points.size());
-  for (std::size_t i = 0; i < path.points.size(); ++i) CHECK(same.points[i].xyz == path.points[i].xyz);
+  const GeodesicPath same = trace(m, Method::png1, seed, direction, absolute);
+  REQUIRE(same.points.size() == sixteenths.points.size());
+  for (std::size_t i = 0; i < sixteenths.points.size(); ++i) CHECK(same.points[i].xyz == sixteenths.points[i].xyz);
   CHECK(Step::relative(0.5).length(0.2) == 0.1);
   CHECK(Step::absolute(0.5).length(0.2) == 0.5);
 }

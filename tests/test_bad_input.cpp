@@ -102,6 +102,7 @@ TraceOptions options_of(double length, double step) {
   TraceOptions o;
   o.length = length;
   o.step = Step::absolute(step);
+  o.control = StepControl::fixed;
   return o;
 }
 
@@ -396,6 +397,7 @@ TEST_CASE("bad input: length <= 0 or not finite, step <= 0, or too many steps ex
   ExpMapOptions e;
   e.radius = 0.0;
   e.trace.step = Step::absolute(h);
+  e.trace.control = StepControl::fixed;
   check_api("expmap radius", [&] { compute_expmap(model, seed, e); }, "radius must be a positive finite number");
 }
 
@@ -423,6 +425,7 @@ TEST_CASE("bad input: automatic step tolerances not positive or finite, or with 
   // The automatic step ignores the fixed step's value.
   o.adaptive = false;
   o.step = Step::absolute(0.0);
+  o.control = StepControl::fixed;
   CHECK(trace(model, Method::png1, seed, {1, 0, 0}, o).termination == Termination::length);
 }
 
@@ -455,6 +458,7 @@ TEST_CASE("bad input: --threads 0 and --directions 0 are usage errors (exit 2)")
   e.radius = 0.5;
   e.directions = 0;
   e.trace.step = Step::absolute(model.mean_edge_length());
+  e.trace.control = StepControl::fixed;
   check_api("expmap, 0 directions", [&] { compute_expmap(model, seed, e); }, "at least 3 directions are needed, got 0");
 }
 

@@ -21,6 +21,7 @@ std::string batch_json(const Model& m, int threads, std::size_t seeds, int dirs,
   options.threads = threads;
   options.trace.length = 0.5 * m.mean_edge_length() * 20;
   options.trace.step = Step::absolute(m.mean_edge_length() / 4);
+  options.trace.control = StepControl::fixed;
   std::ostringstream out;
   PathWriter writer(out, OutputFormat::json, {m.path(), "png1", options.trace.length, options.trace.step.value, true});
   const std::size_t stride = m.mesh().vertex_count() / seeds;
@@ -64,6 +65,7 @@ TEST_CASE("paths reach the sink in job order, and only a bounded number of jobs 
   options.threads = 2;
   options.trace.length = 0.3;
   options.trace.step = Step::absolute(m.mean_edge_length() / 2);
+  options.trace.control = StepControl::fixed;
   const std::size_t count = 20000;
   std::size_t made = 0, sunk = 0, most_in_flight = 0;
   bool in_order = true;
@@ -95,6 +97,7 @@ TEST_CASE("an error while writing stops the batch and reaches the caller") {
   BatchOptions options;
   options.trace.length = 0.3;
   options.trace.step = Step::absolute(m.mean_edge_length() / 2);
+  options.trace.control = StepControl::fixed;
   std::size_t sunk = 0;
   CHECK_THROWS_WITH(trace_batch(
                         m, 100000,

@@ -32,6 +32,7 @@ SurfacePoint vertex_seed(const Model& m, std::size_t v) {
 ExpMap expmap(const Model& m, const SurfacePoint& seed, double radius, int directions, double step) {
   ExpMapOptions options{.radius = radius, .directions = directions};
   options.trace.step = Step::absolute(step);
+  options.trace.control = StepControl::fixed;
   return compute_expmap(m, seed, options);
 }
 
@@ -156,6 +157,7 @@ TEST_CASE("on a flat disc the expmap is exact, and rays cut by the boundary end 
   for (const Method method : {Method::png1, Method::straightest}) {
     ExpMapOptions options{.radius = 1.0, .directions = 60, .method = method};
     options.trace.step = Step::absolute(mean_edge(m) / 4);
+    options.trace.control = StepControl::fixed;
     const ExpMap map = compute_expmap(m, seed, options);
     std::size_t cut = 0, missed = 0;
     for (const GeodesicPath& ray : map.rays) {
@@ -308,6 +310,6 @@ TEST_CASE("bad expmap options are input errors") {
   CHECK_THROWS_WITH_AS(expmap(m, seed, 1.0, 2, 0.05), doctest::Contains("directions"), InputError);
   CHECK_THROWS_AS(expmap(m, seed, 1.0, 60, 0.0), InputError);
   CHECK_THROWS_AS(expmap(m, seed, 1.0, 60, nan), InputError);
-  const ExpMapOptions options{.radius = 1.0, .trace = {.step = Step::absolute(0.05)}};
+  const ExpMapOptions options{.radius = 1.0, .trace = {.step = Step::absolute(0.05), .control = StepControl::fixed}};
   CHECK_THROWS_AS(compute_expmap(m, SurfacePoint{Face{999}, {1, 0, 0}}, options), InputError);
 }

@@ -287,6 +287,7 @@ TEST_CASE("trace_batch's output seam: every path formatted once with its place, 
   options.threads = 2;
   options.trace.length = 0.4;
   options.trace.step = Step::absolute(m.mean_edge_length() / 2);
+  options.trace.control = StepControl::fixed;
   const std::size_t count = 700;
   const auto job = [&](std::size_t i) {
     const SurfacePoint p = vertex_point(m, std::uint32_t(i % m.mesh().vertex_count()));
@@ -332,6 +333,7 @@ TEST_CASE("trace_batch_chunks traces the chunks it is handed, in any order, numb
   options.threads = 2;
   options.trace.length = 0.4;
   options.trace.step = Step::absolute(m.mean_edge_length() / 2);
+  options.trace.control = StepControl::fixed;
   const std::size_t count = 90;
   const auto job = [&](std::size_t i) {
     const SurfacePoint p = vertex_point(m, std::uint32_t(i % m.mesh().vertex_count()));

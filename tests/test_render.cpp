@@ -179,6 +179,7 @@ TEST_CASE("render: pixels at the projections of path points have the path colour
   TraceOptions t;
   t.length = 5.0;  // most of a great circle: over the front and round the back of the sphere
   t.step = Step::absolute(m.mean_edge_length() / 8);
+  t.control = StepControl::fixed;
   const auto foot = m.scene().closest_point({0.0, -0.2, 1.0});
   const SurfacePoint start{Face{foot->face}, foot->bary};
   const GeodesicPath path = trace(m, Method::png1, start, {1.0, 0.3, 0.0}, t);
@@ -213,6 +214,7 @@ TEST_CASE("render: paths are coloured by direction, by seed or by their group's 
   TraceOptions t;
   t.length = 0.6;
   t.step = Step::absolute(m.mean_edge_length() / 8);
+  t.control = StepControl::fixed;
   std::vector<RenderPath> paths;
   for (const auto& [dir, index] : {std::pair{Vec3{1, 0, 0}, 0}, std::pair{Vec3{-1, 0, 0}, 1}}) {
     RenderPath& p = paths.emplace_back(RenderPath{{}, std::size_t(index), std::size_t(index), 0});
@@ -241,6 +243,7 @@ TEST_CASE("render: the checkerboard shows the exponential map's checks on a flat
   const SurfacePoint seed = resolve_seed(m.mesh(), parse_seed("v:0"));
   ExpMapOptions e{.radius = 0.9, .directions = 90};
   e.trace.step = Step::absolute(m.mean_edge_length() / 4);
+  e.trace.control = StepControl::fixed;
   ExpMap map = compute_expmap(m, seed, e);
   RenderOptions o;
   o.width = o.height = 300;
@@ -317,6 +320,7 @@ TEST_CASE("render: the image does not depend on the thread count") {
   TraceOptions t;
   t.length = 4.0;
   t.step = Step::absolute(m.mean_edge_length() / 8);
+  t.control = StepControl::fixed;
   std::vector<RenderPath> paths;
   for (int k = 0; k < 12; ++k) {
     RenderPath& p = paths.emplace_back(RenderPath{{}, 0, std::size_t(k), 0});
@@ -357,6 +361,7 @@ TEST_CASE("render: paths files are read back as drawn, and refused for another m
   TraceOptions t;
   t.length = 2.0;
   t.step = Step::absolute(m.mean_edge_length() / 4);
+  t.control = StepControl::fixed;
   std::vector<TracedPath> traced;
   for (std::size_t d = 0; d < 3; ++d)
     traced.push_back({0, d, {}, trace(m, Method::png1, start, direction_at_angle(m, start, 100.0 * double(d)), t)});

@@ -27,6 +27,7 @@ std::vector<double> run_jobs(const Model& m, int first, int count) {
   TraceOptions options;
   options.length = 10 * m.mean_edge_length();
   options.step = Step::absolute(m.mean_edge_length() / 4);
+  options.control = StepControl::fixed;
   for (int i = first; i < first + count; ++i) {
     const Face f{std::uint32_t(37 * i) % std::uint32_t(m.mesh().face_count())};
     // Point seeds go through Embree's closest-point query.

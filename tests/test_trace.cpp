@@ -85,7 +85,7 @@ Deviation deviation(const Model& m, const Workload& w, TraceOptions options, Met
 }
 
 Deviation deviation(const Model& m, const Workload& w, double step, Method method = Method::png1, bool adaptive = false) {
-  return deviation(m, w, {.step = Step::absolute(step), .adaptive = adaptive}, method);
+  return deviation(m, w, {.step = Step::absolute(step), .control = StepControl::fixed, .adaptive = adaptive}, method);
 }
 
 // The automatic step at `tolerance` (a multiple of h).
@@ -136,9 +136,9 @@ TEST_CASE("on a fixed mesh the M-hat path converges as the step shrinks") {
       const SurfacePoint p = vertex_point(m, std::uint32_t(v));
       const Vec3 dir = direction_at_angle(m, p, 33.0);
       const double length = 2.0;
-      const GeodesicPath ref = trace(m, Method::png1, p, dir, {.length = length, .step = Step::absolute(h / 128)});
+      const GeodesicPath ref = trace(m, Method::png1, p, dir, {.length = length, .step = Step::absolute(h / 128), .control = StepControl::fixed});
       for (int i = 0; i < 3; ++i) {
-        const GeodesicPath path = trace(m, Method::png1, p, dir, {.length = length, .step = Step::absolute(h / (2 << i))});
+        const GeodesicPath path = trace(m, Method::png1, p, dir, {.length = length, .step = Step::absolute(h / (2 << i)), .control = StepControl::fixed});
         errors[i] = std::max(errors[i], norm(path.points.back().surface_xyz - ref.points.back().surface_xyz));
       }
     }
@@ -239,7 +239,7 @@ std::size_t random_traces(const Model& m, int count, double max_lengths, double 
       p = SurfacePoint{f, {1 - a - b, a, b}};
     }
     const double length = diag * max_lengths * (0.05 + u(rng));
-    TraceOptions options{.length = length, .step = Step::absolute(step_in_h * s.mean_edge_length)};
+    TraceOptions options{.length = length, .step = Step::absolute(step_in_h * s.mean_edge_length), .control = StepControl::fixed};
     if (step_in_h == 0.0) options = {.length = length, .control = StepControl::automatic};
     const PathRequest request{Method::png1, p, direction_at_angle(m, p, 360 * u(rng)), options};
     GeodesicPath path;
@@ -332,7 +332,7 @@ TEST_CASE("the walk fallback: never on regular surfaces, and it carries paths th
       const Model m = load_model(test::shared_mesh(c.mesh), {.normals = normals, .split_nonmanifold = true});
       const SurfacePoint p = resolve_seed(m, parse_seed(c.seed));
       const PathRequest request{Method::png1, p, direction_at_angle(m, p, c.angle),
-                                {.length = c.length, .step = Step::absolute(c.step), .adaptive = c.adaptive, .max_steps = 1000}};
+                                {.length = c.length, .step = Step::absolute(c.step), .control = StepControl::fixed, .adaptive = c.adaptive, .max_steps = 1000}};
       const MeshStats st = compute_stats(m.mesh());
       GeodesicPath path;
       CHECK(trace_and_check(m, request, norm(st.bbox_max - st.bbox_min), &path) == 0);
@@ -345,7 +345,7 @@ TEST_CASE("the walk fallback: never on regular surfaces, and it carries paths th
   const SurfacePoint p{Face{1287}, {0.40615015281412659, 0.031268959400270635, 0.56258088778560278}};
   const PathRequest request{
       Method::png1, p, {-0.76594482303974087, 0.59213240803914502, 0.25041513414405209},
-      {.length = 10.64992625984139, .step = Step::absolute(0.7082618296308969), .projection = Projection::parametric}};
+      {.length = 10.64992625984139, .step = Step::absolute(0.7082618296308969), .control = StepControl::fixed, .projection = Projection::parametric}};
   const MeshStats st = compute_stats(klein.mesh());
   GeodesicPath path;
   CHECK(trace_and_check(klein, request, norm(st.bbox_max - st.bbox_min), &path) == 0);
@@ -366,11 +366,11 @@ TEST_CASE("bad directions and options are errors, not paths") {
   const Model m = exact(make_icosphere(2));
   const SurfacePoint p = resolve_seed(m.mesh(), parse_seed("v:0"));
   const Vec3 normal = m.mesh().position(Vertex{0});
-  CHECK_THROWS_WITH_AS(trace(m, Method::png1, p, normal, {.length = 1, .step = Step::absolute(0.01)}), doctest::Contains("parallel"), InputError);
-  CHECK_THROWS_AS(trace(m, Method::png1, p, Vec3{std::nan(""), 0, 0}, {.length = 1, .step = Step::absolute(0.01)}), InputError);
-  CHECK_THROWS_AS(trace(m, Method::png1, p, Vec3{1, 0, 0}, {.length = 0, .step = Step::absolute(0.01)}), InputError);
-  CHECK_THROWS_AS(trace(m, Method::png1, p, Vec3{1, 0, 0}, {.length = 1, .step = Step::absolute(-1)}), InputError);
-  CHECK_THROWS_AS(trace(m, Method::png1, p, Vec3{1, 0, 0}, {.length = std::nan(""), .step = Step::absolute(0.1)}), InputError);
+  CHECK_THROWS_WITH_AS(trace(m, Method::png1, p, normal, {.length = 1, .step = Step::absolute(0.01), .control = StepControl::fixed}), doctest::Contains("parallel"), InputError);
+  CHECK_THROWS_AS(trace(m, Method::png1, p, Vec3{std::nan(""), 0, 0}, {.length = 1, .step = Step::absolute(0.01), .control = StepControl::fixed}), InputError);
+  CHECK_THROWS_AS(trace(m, Method::png1, p, Vec3{1, 0, 0}, {.length = 0, .step = Step::absolute(0.01), .control = StepControl::fixed}), InputError);
+  CHECK_THROWS_AS(trace(m, Method::png1, p, Vec3{1, 0, 0}, {.length = 1, .step = Step::absolute(-1), .control = StepControl::fixed}), InputError);
+  CHECK_THROWS_AS(trace(m, Method::png1, p, Vec3{1, 0, 0}, {.length = std::nan(""), .step = Step::absolute(0.1), .control = StepControl::fixed}), InputError);
 }
 
 TEST_CASE("paths started exactly along edges and through vertices are never stuck") {
@@ -385,7 +385,7 @@ TEST_CASE("paths started exactly along edges and through vertices are never stuc
     for (std::size_t v = 0; v < m.mesh().vertex_count(); v += 3) {
       const SurfacePoint p = vertex_point(m, std::uint32_t(v));
       for (double angle : {0.0, 60.0, 180.0}) {
-        const PathRequest request{Method::png1, p, direction_at_angle(m, p, angle), {.length = 3.0, .step = Step::absolute(h / 4)}};
+        const PathRequest request{Method::png1, p, direction_at_angle(m, p, angle), {.length = 3.0, .step = Step::absolute(h / 4), .control = StepControl::fixed}};
         GeodesicPath path;
         invalid += trace_and_check(m, request, diag, &path) > 0;
         short_paths += which < 2 && path.termination != Termination::length;
@@ -461,7 +461,7 @@ TEST_CASE("the automatic step's own error falls with its tolerance") {
   for (std::size_t v = 0; v < m.mesh().vertex_count(); v += 9) {
     const SurfacePoint p = vertex_point(m, std::uint32_t(v));
     const Vec3 dir = direction_at_angle(m, p, 33.0);
-    const GeodesicPath ref = trace(m, Method::png1, p, dir, {.length = 2.0, .step = Step::absolute(h / 1024)});
+    const GeodesicPath ref = trace(m, Method::png1, p, dir, {.length = 2.0, .step = Step::absolute(h / 1024), .control = StepControl::fixed});
     for (int i = 0; i < 3; ++i) {
       TraceOptions o = automatic(tolerances[i]);
       o.length = 2.0;

@@ -90,7 +90,8 @@ void run_pipeline(const Model& model, const std::function<JobRange()>& next,
   const auto trace_chunk = [&](Chunk* c) {
     std::unique_ptr<PathTracer>& tracer = tracers.local();
     if (!tracer) tracer = std::make_unique<PathTracer>(model, options.method, options.trace);
-    for (const BatchJob& j : c->jobs) c->paths.push_back(tracer->trace(j.start, j.direction));
+    for (const BatchJob& j : c->jobs)
+      c->paths.push_back(j.length != 0.0 ? tracer->trace(j.start, j.direction, j.length) : tracer->trace(j.start, j.direction));
     return c;
   };
   const auto number_points = [&](Chunk* c) {

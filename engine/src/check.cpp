@@ -83,6 +83,7 @@ class Checker {
   void check_segment(std::size_t k);
   void check_lengths();
   void check_bounce();
+  void check_frames();
   bool lies_in(const SurfacePoint& p, Face g) const;
   bool on_boundary(const SurfacePoint& p) const;
   double twin_gap(const Vec3& x);
@@ -142,6 +143,7 @@ PathCheck Checker::run() {
   }
   check_lengths();
   if (png1_) check_bounce();
+  check_frames();
   const PathPoint& last = path_.points.back();
   if (path_.termination == Termination::boundary && last.point.face.valid() && last.point.face.idx() < mesh_.face_count() &&
       !on_boundary(last.point))
@@ -311,6 +313,27 @@ void Checker::check_bounce() {
   }
 }
 
+// The frames at the ends, unit and orthogonal, and the tangents asked for, one unit vector per point.
+void Checker::check_frames() {
+  const auto unit = [](const Vec3& v) { return is_finite(v) && std::abs(norm(v) - 1.0) <= pc::frame; };
+  const auto frame = [&](const char* end, const Vec3& t, const Vec3& n) {
+    if (!unit(t) || !unit(n) || !(std::abs(dot(t, n)) <= pc::frame))
+      fail(Kind::frame, std::string(end) + " tangent (" + number(t.x) + ", " + number(t.y) + ", " + number(t.z) +
+                            "), normal (" + number(n.x) + ", " + number(n.y) + ", " + number(n.z) + ")");
+  };
+  frame("start", path_.start_tangent, path_.start_normal);
+  frame("end", path_.end_tangent, path_.end_normal);
+  if (!request_.options.tangents) {
+    if (!path_.tangents.empty()) fail(Kind::frame, std::to_string(path_.tangents.size()) + " tangents, none asked for");
+    return;
+  }
+  if (path_.tangents.size() != path_.points.size())
+    return fail(Kind::frame, std::to_string(path_.tangents.size()) + " tangents for " +
+                                 std::to_string(path_.points.size()) + " points");
+  for (std::size_t k = 0; k < path_.tangents.size(); ++k)
+    if (!unit(path_.tangents[k])) return fail(Kind::frame, at(k) + ": its tangent is not a unit vector");
+}
+
 }  // namespace
 
 const char* to_string(PathViolationKind kind) noexcept {
@@ -319,7 +342,7 @@ const char* to_string(PathViolationKind kind) noexcept {
       "bary_range",      "bary_sum",       "xyz_mismatch", "surface_mismatch", "repeated_point", "no_common_face",
       "off_face",        "faces_not_adjacent", "surface_off", "foot_far", "length_over",     "length_short",
       "length_mesh",     "length_surface", "detour",     "bounce",      "boundary_off",    "max_steps_count",
-      "step_count"};
+      "step_count",      "frame"};
   const auto i = std::size_t(kind);
   return i < names.size() ? names[i] : "unknown";
 }

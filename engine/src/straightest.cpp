@@ -49,6 +49,7 @@ struct Wedge {
   Vec3 first;      // unit vector along (v, a)
   Vec3 across;     // unit vector in the face's plane, perpendicular to `first`, towards b
   double angle = 0.0;
+  bool flipped = false;  // the dart's: the face's winding runs against the fan's walk
 
   double angle_of(const Vec3& u) const { return std::atan2(dot(u, across), dot(u, first)); }
   Vec3 direction(double psi) const { return std::cos(psi) * first + std::sin(psi) * across; }
@@ -58,6 +59,7 @@ Wedge wedge(const HalfedgeMesh& mesh, Dart d) {
   Wedge w;
   w.face = mesh.face(d.h);
   w.corner = mesh.corner_index(d.h);
+  w.flipped = d.flipped;
   const int tip = mesh.corner_index(mesh.next(d.h));
   const int other = 3 - w.corner - tip;
   const auto& k = mesh.corners(w.face);
@@ -84,11 +86,15 @@ class Tracer {
   }
   // d(barycentrics)/ds moving at unit speed along dir_ in face_.
   Bary rate() const;
-  void append(const Bary& l, const Vec3& x) { path_.points.push_back({{face_, l}, x, x}); }
+  void append(const Bary& l, const Vec3& x) {
+    path_.points.push_back({{face_, l}, x, x});
+    if (options_.tangents) path_.tangents.push_back(dir_);
+  }
   // Sets up the start at vertex v; false if the direction leaves a boundary vertex's wedge.
   bool start_at_vertex(Vertex v, const Vec3& direction);
-  // Leaves v at fan position `position` (radians from the fan's first edge, in dart order).
-  void leave(Vertex v, double position);
+  // Leaves v at fan position `position` (radians from the fan's first edge, in dart order), from
+  // a face of its fan whose dart is `from_flipped`.
+  void leave(Vertex v, double position, bool from_flipped);
   // Continues through interior vertex v, reached in face_ moving along dir_; false if face_ is
   // not in v's fan (a broken mesh).
   bool through_vertex(Vertex v);
@@ -104,6 +110,8 @@ class Tracer {
   bool segment(double& remaining);
   // Ends the path; false, for `return finish(...)` from the walk's steps.
   bool finish(Termination why, std::string message = {}) {
+    path_.end_tangent = dir_;
+    path_.end_normal = side_ * mesh_.face_normal(face_);
     path_.termination = why;
     path_.message = std::move(message);
     return false;
@@ -119,6 +127,9 @@ class Tracer {
   Bary bary_{};
   Vec3 x_, dir_;
   unsigned exits_ = 7;
+  // The frame's normal is side_ times face_'s: carried continuously from the start face's, it
+  // flips against the faces' windings across every twisted edge and twisted fan.
+  double side_ = 1.0;
 };
 
 Bary Tracer::rate() const {
@@ -139,14 +150,20 @@ bool Tracer::start_at_vertex(Vertex v, const Vec3& direction) {
   const Vec3 t = tangential_part(direction, n);
   if (!(norm(t) > tangent_tolerance * norm(direction)))
     throw InputError("direction has no component in the tangent plane at vertex " + std::to_string(v.idx()));
+  // Where the path does not leave (outside a boundary vertex's wedge): the direction it would
+  // have gone in, in the start face's plane where it has a part there.
+  const Vec3 in_face = normalize(tangential_part(t, mesh_.face_normal(face_)));
+  dir_ = is_finite(in_face) && norm2(in_face) > 0.0 ? in_face : normalize(t);
   const Vec3 e0 = normalize(tangential_part(mesh_.position(mesh_.tip(sd.h)) - mesh_.position(v), n));
   const Vec3 e1 = cross(n, e0);
   const double phi = std::atan2(dot(t, e1), dot(t, e0));
   double theta = 0.0, first = -1.0;
+  bool start_flipped = false, start_found = false;
   for (Dart d : mesh_.faces_around(v)) {
-    const double a = wedge(mesh_, d).angle;
-    if (first < 0.0) first = a;
-    theta += a;
+    const Wedge w = wedge(mesh_, d);
+    if (first < 0.0) first = w.angle;
+    if (!start_found && w.face == face_) start_flipped = w.flipped, start_found = true;
+    theta += w.angle;
   }
   const bool boundary = mesh_.is_boundary(v);
   const double psi = phi * theta / (boundary ? pi : 2.0 * pi);
@@ -160,11 +177,11 @@ bool Tracer::start_at_vertex(Vertex v, const Vec3& direction) {
     position = std::fmod(position, theta);
     if (position < 0.0) position += theta;
   }
-  leave(v, position);
+  leave(v, position, start_flipped);
   return true;
 }
 
-void Tracer::leave(Vertex v, double position) {
+void Tracer::leave(Vertex v, double position, bool from_flipped) {
   Wedge w;
   double before = 0.0, end = 0.0;
   for (Dart d : mesh_.faces_around(v)) {
@@ -177,19 +194,21 @@ void Tracer::leave(Vertex v, double position) {
   bary_ = unit_bary(w.corner);
   dir_ = w.direction(std::clamp(position - before, 0.0, w.angle));
   exits_ = 1u << w.corner;
+  if (w.flipped != from_flipped) side_ = -side_;
 }
 
 bool Tracer::through_vertex(Vertex v) {
   double theta = 0.0, incoming = -1.0;
+  bool incoming_flipped = false;
   for (Dart d : mesh_.faces_around(v)) {
     const Wedge w = wedge(mesh_, d);
-    if (w.face == face_) incoming = theta + std::clamp(w.angle_of(-dir_), 0.0, w.angle);
+    if (w.face == face_) incoming = theta + std::clamp(w.angle_of(-dir_), 0.0, w.angle), incoming_flipped = w.flipped;
     theta += w.angle;
   }
   if (incoming < 0.0) return false;
   double out = incoming + 0.5 * theta;
   if (out >= theta) out -= theta;
-  leave(v, out);
+  leave(v, out, incoming_flipped);
   return true;
 }
 
@@ -213,6 +232,7 @@ bool Tracer::cross_edge(int k, const Bary& q) {
   const Vec3 mf = perpendicular(mesh_.position(cf[k]) - o, e);
   const Vec3 mg = perpendicular(mesh_.position(cg[gk]) - o, e);
   dir_ = normalize(dot(dir_, e) * e - dot(dir_, mf) * mg);
+  if (mesh_.twisted(HalfedgeMesh::edge(h))) side_ = -side_;
   face_ = g;
   bary_ = l;
   exits_ = 7u & ~(1u << gk);
@@ -225,7 +245,11 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction) {
   x_ = point(face_, bary_);
   append(bary_, x_);
   const std::size_t max_steps = options_.max_steps > 0 ? options_.max_steps : default_max_steps();
-  if (start_moving(direction)) {
+  const bool moving = start_moving(direction);
+  path_.start_tangent = dir_;
+  path_.start_normal = side_ * mesh_.face_normal(face_);
+  if (options_.tangents) path_.tangents.front() = dir_;
+  if (moving) {
     double remaining = options_.length;
     while (true) {
       if (path_.steps >= max_steps) {

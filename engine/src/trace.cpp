@@ -20,10 +20,42 @@ constexpr double tangent_tolerance = 1e-9;
 
 }  // namespace
 
+namespace {
+
+bool automatic_steps(Method method, const TraceOptions& options) {
+  return method == Method::png1 && options.control == StepControl::automatic;
+}
+
+}  // namespace
+
+namespace {
+
+void check_length_value(double length) {
+  if (!(length > 0.0) || !std::isfinite(length))
+    throw InputError("length must be a positive finite number, got " + format_number(length));
+}
+
+// The guard's check: a length within max_requested_steps of the guard's unit, the step or the
+// automatic step's guard unit (docs/mathematics.md §4.6).
+void check_length_steps(const Model& model, Method method, const TraceOptions& options, double length) {
+  const double unit = method != Method::png1         ? model.mean_edge_length()
+                      : automatic_steps(method, options) ? png1::Tuning{}.automatic_guard_step * model.mean_edge_length()
+                                                         : options.step.length(model.mean_edge_length());
+  if (options.max_steps == 0 && !(length <= max_requested_steps * unit))
+    throw InputError("length " + format_number(length) + " needs " + format_number(length / unit) + " steps of " +
+                     format_number(unit) + ", more than the " + format_number(max_requested_steps) + " a path may take");
+}
+
+}  // namespace
+
+void check_trace_length(const Model& model, Method method, const TraceOptions& options, double length) {
+  check_length_value(length);
+  check_length_steps(model, method, options, length);
+}
+
 void check_trace_options(const Model& model, Method method, const TraceOptions& options) {
-  if (!(options.length > 0.0) || !std::isfinite(options.length))
-    throw InputError("length must be a positive finite number, got " + format_number(options.length));
-  const bool automatic = method == Method::png1 && options.control == StepControl::automatic;
+  check_length_value(options.length);
+  const bool automatic = automatic_steps(method, options);
   const double step = options.step.length(model.mean_edge_length());
   if (method == Method::png1 && !automatic && (!(step > 0.0) || !std::isfinite(step)))
     throw InputError("step must be a positive finite number, got " + format_number(step));
@@ -33,14 +65,7 @@ void check_trace_options(const Model& model, Method method, const TraceOptions& 
       throw InputError("tolerance must be a positive finite number, got " + format_number(tolerance));
     if (options.adaptive) throw InputError("the adaptive step and the automatic step exclude each other");
   }
-  // The guard's unit: the step, or the automatic step's guard unit (docs/mathematics.md §4.6).
-  const double unit = method != Method::png1 ? model.mean_edge_length()
-                      : automatic          ? png1::Tuning{}.automatic_guard_step * model.mean_edge_length()
-                                           : step;
-  if (options.max_steps == 0 && !(options.length <= max_requested_steps * unit))
-    throw InputError("length " + format_number(options.length) + " needs " + format_number(options.length / unit) +
-                     " steps of " + format_number(unit) + ", more than the " + format_number(max_requested_steps) +
-                     " a path may take");
+  check_length_steps(model, method, options, options.length);
 }
 
 namespace {
@@ -61,7 +86,7 @@ void check_png1_start(const Model& model, const SurfacePoint& start, const Vec3&
 GeodesicPath trace_png1(const Model& model, const SurfacePoint& start, const Vec3& direction, const TraceOptions& options) {
   check_trace_options(model, Method::png1, options);
   check_png1_start(model, start, direction);
-  return png1::Tracer(model, options).run(start, direction);
+  return png1::Tracer(model, options).run(start, direction, options.length);
 }
 
 PathTracer::PathTracer(const Model& model, Method method, const TraceOptions& options)
@@ -75,7 +100,19 @@ PathTracer::~PathTracer() = default;
 GeodesicPath PathTracer::trace(const SurfacePoint& start, const Vec3& direction) {
   if (method_ == Method::straightest) return trace_straightest(model_, start, direction, options_);
   check_png1_start(model_, start, direction);
-  return png1_->run(start, direction);
+  return png1_->run(start, direction, options_.length);
+}
+
+GeodesicPath PathTracer::trace(const SurfacePoint& start, const Vec3& direction, double length) {
+  if (length == options_.length) return trace(start, direction);
+  check_trace_length(model_, method_, options_, length);
+  if (method_ == Method::straightest) {
+    TraceOptions options = options_;
+    options.length = length;
+    return trace_straightest(model_, start, direction, options);
+  }
+  check_png1_start(model_, start, direction);
+  return png1_->run(start, direction, length);
 }
 
 GeodesicPath trace(const Model& model, Method method, const SurfacePoint& start, const Vec3& direction,

@@ -236,6 +236,7 @@ void trace(Bytes bytes) {
   TraceOptions options;
   options.length = h * (1 + in.byte() % 64) / 8.0;  // up to 8 h
   options.step = Step::absolute(std::ldexp(h, -(in.byte() % 6)));   // h .. h / 32: at most 256 steps
+  options.control = StepControl::fixed;
   options.adaptive = flags & 0x02;
   options.projection = flags & 0x04 ? Projection::parametric : Projection::normal;
   const std::uint8_t direction_kind = in.byte();

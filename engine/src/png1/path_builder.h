@@ -15,22 +15,25 @@ namespace geotrace::png1 {
 
 class PathBuilder {
  public:
-  PathBuilder(const HalfedgeMesh& mesh, const Png1Surface& surface, std::size_t expected_points)
-      : mesh_(mesh), surface_(surface) {
+  // `tangents`: keep the tangent of every point (TraceOptions::tangents).
+  PathBuilder(const HalfedgeMesh& mesh, const Png1Surface& surface, std::size_t expected_points, bool tangents)
+      : mesh_(mesh), surface_(surface), tangents_(tangents) {
     path_.points.reserve(expected_points);
+    if (tangents_) path_.tangents.reserve(expected_points);
   }
 
-  // A step point p of M whose M-hat point is surface_xyz.
-  void add_step_point(const SurfacePoint& p, const Vec3& surface_xyz) { add(p, surface_xyz, false); }
-  // A crossing of the polyline on M; its M-hat point is the patch point at p's face coordinates.
-  void add_crossing(const SurfacePoint& p) { add(p, Vec3{}, true); }
-  // A leg of the polyline: its crossings, and its end as the step point with M-hat point end_xyz.
-  void add_leg(const Leg& leg, const Vec3& end_xyz) {
+  // A step point p of M whose M-hat point is surface_xyz, the curve's tangent there `tangent`.
+  void add_step_point(const SurfacePoint& p, const Vec3& surface_xyz, const Vec3& tangent) {
+    add(p, surface_xyz, tangent, false);
+  }
+  // A leg of the polyline: its crossings (each with the tangent its step started with, `from`),
+  // and its end as the step point with M-hat point end_xyz and tangent `to`.
+  void add_leg(const Leg& leg, const Vec3& end_xyz, const Vec3& from, const Vec3& to) {
     for (const LaidPoint& q : leg.points) {
       if (q.crossing)
-        add_crossing(q.point);
+        add(q.point, Vec3{}, from, true);  // its M-hat point: the patch point at its face coordinates
       else
-        add_step_point(q.point, end_xyz);
+        add_step_point(q.point, end_xyz, to);
     }
   }
 
@@ -38,7 +41,17 @@ class PathBuilder {
   void count_step() { ++path_.steps; }
   void count_fallback() { ++path_.fallback_steps; }
 
-  GeodesicPath finish(Termination why, double length_surface, std::string message = {}) {
+  // The start frame: the unit tangent and the patch normal on the start face's side.
+  void set_start(const Vec3& tangent, const Vec3& normal) {
+    path_.start_tangent = tangent;
+    path_.start_normal = normal;
+  }
+
+  // The path, ended at M-hat's unit tangent `tangent` with the normal carried to `normal`.
+  GeodesicPath finish(Termination why, double length_surface, const Vec3& tangent, const Vec3& normal,
+                      std::string message = {}) {
+    path_.end_tangent = tangent;
+    path_.end_normal = normal;
     path_.termination = why;
     path_.length_surface = length_surface;
     path_.message = std::move(message);
@@ -46,27 +59,30 @@ class PathBuilder {
   }
 
  private:
-  void add(const SurfacePoint& p, const Vec3& surface_xyz, bool crossing) {
+  void add(const SurfacePoint& p, const Vec3& surface_xyz, const Vec3& tangent, bool crossing) {
     const Vec3 flat = mesh_.position(p);
     auto& points = path_.points;
     if (!points.empty()) {
       // The same point again (a vertex passed, or a step ending exactly on the edge just
       // crossed): one point. A step point coinciding with a crossing makes it a step point (its
-      // M-hat point the step's), in the crossing's face, which the point before shares.
+      // M-hat point and tangent the step's), in the crossing's face, which the point before shares.
       if (flat == points.back().xyz) {
         if (!crossing && points.back().crossing) {
           points.back().crossing = false;
           points.back().surface_xyz = surface_xyz;
+          if (tangents_) path_.tangents.back() = tangent;
         }
         return;
       }
       path_.length_mesh += norm(flat - points.back().xyz);
     }
     points.push_back({p, flat, crossing ? surface_.position(p.face, p.bary) : surface_xyz, crossing});
+    if (tangents_) path_.tangents.push_back(tangent);
   }
 
   const HalfedgeMesh& mesh_;
   const Png1Surface& surface_;
+  bool tangents_;
   GeodesicPath path_;
 };
 

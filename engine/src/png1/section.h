@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "geotrace/mesh/halfedge_mesh.h"
@@ -77,6 +78,10 @@ class SectionSolver {
   // chord |p - x| = delta is met at a point a long way round), or the step is too long for a
   // bend or a crease that sharp. Walks through a vertex are not judged.
   bool plausible_turn(const std::vector<SurfacePoint>& crossings, const Vec3& n, const Vec3& n_end) const;
+  // The sign relating the patch normals of a walk's two ends (they flip across each twisted edge
+  // crossed): -1 for an odd number of twisted edges, else +1; nullopt where the walk passed a
+  // vertex (a crossing that is not a point of one edge), whose fan the crossings do not name.
+  std::optional<double> twist_sign(const std::vector<SurfacePoint>& crossings) const;
 
   // A walk on M-hat that cannot fail short of the boundary: from `at` (sample `s`) for a 3D
   // length `length` in the unit tangent direction `w`, straight in each patch's chart, the

@@ -163,6 +163,7 @@ StepSolver::Status StepSolver::attempt_event(const StepStart& from, const Sectio
   // The end and the same point in the face across the edge, where the next step starts: both
   // shape samples in one evaluation (Png1Surface::shape_pair).
   out.across = map_across_edge(sections_.mesh(), h, exit);
+  out.across_twisted = sections_.mesh().twisted(HalfedgeMesh::edge(h));
   surface_.shape_pair(out.end.face, out.end.bary, out.across.face, out.across.bary, out.end_shape, out.across_shape);
   const Status status = integrate_from_end(from, plane, bend, delta, false, true, out);
   if (status != Status::ok || !out.accepted) return status;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,7 @@ struct StepResult {
   SurfacePoint across;
   Png1Surface::ShapeSample across_shape;
   Vec3 across_tangent;
+  bool across_twisted = false;  // the edge to `across` is twisted: its patch normal is end's, negated
 };
 
 // The chord of a step of arc length `arc` along a normal section of squared curvature `bend2`:
@@ -77,6 +79,15 @@ class StepSolver {
   // The edge and vertex crossings of the last step's walk on M-hat, a simple walk from its start
   // face to its end face (drop_detours), each labelled with the face it leaves.
   const std::vector<SurfacePoint>& crossings() const { return crossings_; }
+  // +1 or -1: the sign that carries the patch normal n_from at the last step's start on
+  // continuously to the patch normal n_to at its end. The parity of the twisted edges its walk
+  // crossed (SectionSolver::twist_sign); where it passed a vertex, the sign of n_from . n_to,
+  // which the step's turn check (at most 120 degrees) leaves unambiguous but for turns between 90
+  // and 120 degrees through a vertex of a twisted fan.
+  double carried_sign(const Vec3& n_from, const Vec3& n_to) const {
+    if (const std::optional<double> sign = sections_.twist_sign(crossings_)) return *sign;
+    return dot(n_from, n_to) < 0.0 ? -1.0 : 1.0;
+  }
   // An automatic path's start: at a vertex, the point of the fan face whose wedge holds
   // `direction` (so that the first step's event is that face's exit); elsewhere `at`.
   SurfacePoint start_face(const SurfacePoint& at, const Vec3& direction) const;

@@ -19,9 +19,9 @@ std::size_t expected_points(std::size_t max_steps, double length, double delta) 
 
 }  // namespace
 
-GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction) {
+GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction, double length) {
   const Png1Surface& surface = model_.surface();
-  const double total = options_.length;
+  const double total = length;
   const double h = model_.mean_edge_length();
   const double delta0 = automatic() ? tuning_.automatic_first_step * h : options_.step.length(h);
   const double guard_step = automatic() ? tuning_.automatic_guard_step * h : delta0;
@@ -30,31 +30,52 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction) {
 
   StepStart here;
   here.at = SurfacePoint{start.face, clamp_to_face(start.bary)};
+  // The start frame's normal: M-hat's on the side of the start face's winding. An automatic path
+  // from a vertex starts in the fan face its direction enters, whose winding may run the other way.
+  const Vec3 start_normal = surface.eval(here.at).normal;
   if (automatic()) here.at = solver_.start_face(here.at, direction);
   here.shape = surface.shape(here.at.face, here.at.bary);
   here.tangent = normalize(tangential_part(direction, here.shape.sample.normal));
-  PathBuilder path(model_.mesh(), surface, expected_points(max_steps, total, automatic() ? tuning_.automatic_points_step * h : delta0));
-  path.add_step_point(here.at, surface.position(here.at.face, here.at.bary));
+  // The end normal is side * here's patch normal: carried continuously from the start, it flips
+  // against the patches' normals across every twisted edge (docs/mathematics.md §4.7).
+  double side = dot(start_normal, here.shape.sample.normal) < 0.0 ? -1.0 : 1.0;
+  PathBuilder path(model_.mesh(), surface,
+                   expected_points(max_steps, total, automatic() ? tuning_.automatic_points_step * h : delta0),
+                   options_.tangents);
+  path.set_start(here.tangent, side * here.shape.sample.normal);
+  path.add_step_point(here.at, surface.position(here.at.face, here.at.bary), here.tangent);
+  const auto finish = [&](Termination why, double s, std::string message = {}) {
+    return path.finish(why, s, here.tangent, side * here.shape.sample.normal, std::move(message));
+  };
   SurfacePoint foot = here.at;  // the last point on M
   double s = 0.0, wanted = delta0;
   while (true) {
-    if (path.steps() >= max_steps) return path.finish(Termination::max_steps, s);
+    if (path.steps() >= max_steps) return finish(Termination::max_steps, s);
     const double remaining = total - s;
-    if (remaining <= tuning_.length_tolerance * total) return path.finish(Termination::length, s);
+    if (remaining <= tuning_.length_tolerance * total) return finish(Termination::length, s);
     const StepResult step = automatic() ? solver_.step_automatic(here, std::min(wanted, remaining))
                                         : solver_.step(here, std::min(wanted, remaining));
     if (step.walked) path.count_fallback();
-    if (step.kind == StepResult::Kind::degenerate) return path.finish(Termination::degenerate, s, step.message);
+    if (step.kind == StepResult::Kind::degenerate) return finish(Termination::degenerate, s, step.message);
     const WalkedStep walked{solver_.crossings(), step.end.face, here.tangent, step.length};
     if (step.kind == StepResult::Kind::boundary) {
       // The last point is the M-hat boundary point's parametric twin: exactly on the boundary edge.
+      // Its tangent: the step's start tangent in the tangent plane there (first order in the step).
       const Vec3 xb = surface.position(step.end.face, step.end.bary);
-      path.add_leg(polyline_.connect(foot, step.end, walked), xb);
-      return path.finish(Termination::boundary, s + norm(xb - here.shape.sample.position));
+      const Vec3 normal = surface.eval(step.end).normal;
+      const Vec3 tangent = normalize(tangential_part(here.tangent, normal));
+      const Vec3 end_tangent = is_finite(tangent) && norm2(tangent) > 0.0 ? tangent : here.tangent;
+      const double end_side = side * solver_.carried_sign(here.shape.sample.normal, normal);
+      path.add_leg(polyline_.connect(foot, step.end, walked), xb, here.tangent, end_tangent);
+      return path.finish(Termination::boundary, s + norm(xb - here.shape.sample.position), end_tangent,
+                         end_side * normal);
     }
     const SurfacePoint next_foot = polyline_.project(step.end, step.end_shape.sample.position, step.end_shape.sample.normal,
                                                      step.event ? step.across.face : Face{});
-    path.add_leg(polyline_.connect(foot, next_foot, walked), step.end_shape.sample.position);
+    side *= solver_.carried_sign(here.shape.sample.normal, step.end_shape.sample.normal);
+    if (step.event && step.across_twisted) side = -side;
+    const Vec3& next_tangent = step.event ? step.across_tangent : step.tangent;
+    path.add_leg(polyline_.connect(foot, next_foot, walked), step.end_shape.sample.position, here.tangent, next_tangent);
     foot = next_foot;
     s += step.length;
     path.count_step();

@@ -25,9 +25,9 @@ class Tracer {
   Tracer(const Tracer&) = delete;
   Tracer& operator=(const Tracer&) = delete;
 
-  // The path from `start` along `direction` (projected into the tangent plane there; the caller
-  // has checked both, trace_png1()).
-  GeodesicPath run(const SurfacePoint& start, const Vec3& direction);
+  // The path of arc length `length` from `start` along `direction` (projected into the tangent
+  // plane there; the caller has checked all three, trace_png1()).
+  GeodesicPath run(const SurfacePoint& start, const Vec3& direction, double length);
 
  private:
   const Model& model_;

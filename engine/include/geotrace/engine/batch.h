@@ -18,6 +18,7 @@ struct BatchJob {
   Vec3 direction;
   std::size_t seed = 0;       // caller's labels, passed through to the sink
   std::size_t direction_index = 0;
+  double length = 0.0;        // 0: BatchOptions::trace.length; else this path's arc length, checked like it
 };
 
 struct BatchOptions {

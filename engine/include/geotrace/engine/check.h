@@ -17,6 +17,8 @@
 //   png1        every surface_xyz on M-hat; every point on M within an edge of its M-hat point;
 //               the polyline on M no detour around the M-hat curve; the M-hat curve not bouncing
 //   straightest surface_xyz == xyz, length_surface == length_mesh, one point per step
+//   frames      the start and end tangent and normal finite, unit and orthogonal; with
+//               TraceOptions::tangents one unit tangent per point, without it none
 //
 // Tolerances. png1 is iterative (Newton in the patch parameters, projections onto M, crossings
 // found by 2x2 solves) and sums lengths over up to ~1e5 steps, so it is held to 1e-9:
@@ -35,6 +37,8 @@
 //                  M follow the M-hat curve, measured ratios stay within 1 +- 0.05
 //   bounce         three step chords in a row each turning back by more than 120 degrees while
 //                  at least 0.955 delta long (see check.cpp)
+//   frames         1e-9 for unit length and orthogonality: each is normalised or projected once
+//                  from vectors computed in double, a few ulps off
 // straightest is closed form in each face (a line in the unfolded faces), so it is held to
 // round-off, at the scale S = max(1, |x0| + L) (x0 the first point, L the length):
 //   barycentrics   exactly in [0, 1] (the tracer clamps), |sum - 1| < 1e-12; a corner with any
@@ -69,6 +73,7 @@ inline constexpr double detour_allowance = 2.0;    // ... plus this times h
 inline constexpr double straightest_bary_sum = 1e-12;
 inline constexpr double straightest_position = 1e-12;  // times S; per point for length_mesh
 inline constexpr double straightest_length = 1e-10;    // relative
+inline constexpr double frame = 1e-9;  // unit length and orthogonality of the frames and tangents
 }  // namespace path_check
 
 enum class PathViolationKind {
@@ -97,8 +102,9 @@ enum class PathViolationKind {
   boundary_off,        // Termination::boundary, the last point neither on a boundary edge nor vertex
   max_steps_count,     // Termination::max_steps, steps not the cap TraceOptions::max_steps
   step_count,          // straightest: not one point more than steps
+  frame,               // a start or end frame not unit and orthogonal; tangents not one unit vector per point as asked
 };
-inline constexpr std::size_t path_violation_kind_count = std::size_t(PathViolationKind::step_count) + 1;
+inline constexpr std::size_t path_violation_kind_count = std::size_t(PathViolationKind::frame) + 1;
 const char* to_string(PathViolationKind kind) noexcept;  // the enumerator's name
 
 struct PathViolation {

@@ -42,7 +42,31 @@ struct GeodesicPath {
   // png1: steps taken as a walk along the tangent because the sectional plane met no patch
   // near the step's end (folded patches, creases the plane cannot cross); 0 on regular surfaces.
   std::size_t fallback_steps = 0;
+
+  // The frame at the two ends (docs/mathematics.md §4.7). The tangent is the unit tangent of the
+  // traced curve, the normal the unit normal of the surface the method traces on (png1: M-hat;
+  // straightest: the flat face), so (tangent, normal, normal x tangent) is orthonormal and, along
+  // a geodesic, parallel-transported. start_normal is that normal at the start on the side of the
+  // start face's winding; end_normal is it carried continuously along the path, so across a
+  // twisted edge of a non-orientable mesh it may be opposite to the end face's winding and stored
+  // normals. start_tangent is the direction the path set off in, in that plane. A path that ends
+  // at the boundary or degenerates has the end state of its last point: png1's boundary point
+  // carries the last step's tangent projected into its tangent plane.
+  Vec3 start_tangent, start_normal;
+  Vec3 end_tangent, end_normal;
+  // With TraceOptions::tangents, the unit tangent at every point (tangents[i] at points[i]): at a
+  // step point the traced curve's; at a crossing point (png1's inserted edge and vertex crossings)
+  // the tangent of the step point before it, the one its step started with. straightest: the
+  // direction of travel in the point's face (the start: the direction it sets off in). Empty
+  // otherwise.
+  std::vector<Vec3> tangents;
 };
+
+// A vector of the start's tangent space carried to the end along `path`: its components in the
+// start frame (start_tangent, start_normal x start_tangent, start_normal) put on the end frame
+// (end_tangent, end_normal x end_tangent, end_normal). Along a geodesic this is parallel
+// transport: a tangent vector keeps its angle to the curve's tangent, and its length.
+Vec3 transport(const GeodesicPath& path, const Vec3& v) noexcept;
 
 enum class Projection {
   normal,      // foot of the M-hat point along the M-hat normal (Embree ray, then the one-ring)
@@ -74,15 +98,18 @@ enum class StepControl {
 // matches the deviation of h/16 steps (docs/mathematics.md §4.6).
 inline constexpr Length default_tolerance = Length::relative(1e-4);
 
-// Valid as constructed: with only `length` set, png1 steps at h/16 and projects along the normal.
+// Valid as constructed: with only `length` set, png1 takes error-controlled steps at the default
+// tolerance (the program's and the Python module's default too) and projects along the normal.
+// A fixed step is asked for with control = StepControl::fixed and `step`.
 struct TraceOptions {
-  double length = 1.0;                         // arc length L to trace, > 0
-  Step step = Step::relative(1.0 / 16);        // step delta on M-hat, > 0; unused by straightest
-  StepControl control = StepControl::fixed;    // png1: fixed steps or error-controlled ones
-  Length tolerance = default_tolerance;        // automatic: the local error bound of a step, > 0
-  bool adaptive = false;                       // the seed paper's adaptive step (§6.3)
-  std::size_t max_steps = 0;                   // guard; 0 = 4 ceil(L / delta) + 1000 (straightest: faces visited)
-  Projection projection = Projection::normal;  // png1: how M-hat points map onto M
+  double length = 1.0;                           // arc length L to trace, > 0
+  Step step = Step::relative(1.0 / 16);          // fixed steps: delta on M-hat, > 0; unused by straightest
+  StepControl control = StepControl::automatic;  // png1: error-controlled steps or fixed ones
+  Length tolerance = default_tolerance;          // automatic: the local error bound of a step, > 0
+  bool adaptive = false;                         // the seed paper's adaptive step (§6.3)
+  std::size_t max_steps = 0;                     // guard; 0 = 4 ceil(L / delta) + 1000 (straightest: faces visited)
+  Projection projection = Projection::normal;    // png1: how M-hat points map onto M
+  bool tangents = false;                         // fill GeodesicPath::tangents
 };
 
 }  // namespace geotrace

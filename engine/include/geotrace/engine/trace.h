@@ -51,6 +51,9 @@ class PathTracer {
   PathTracer& operator=(const PathTracer&) = delete;
 
   GeodesicPath trace(const SurfacePoint& start, const Vec3& direction);
+  // The same to arc length `length` instead of the options' (a batch's per-job lengths); throws
+  // InputError for a length check_trace_length() rejects.
+  GeodesicPath trace(const SurfacePoint& start, const Vec3& direction, double length);
 
  private:
   const Model& model_;
@@ -67,6 +70,9 @@ inline constexpr double max_requested_steps = 1e7;
 // positive and finite, or (with the default guard) more than max_requested_steps steps, a
 // request that could only end as a hang or out of memory.
 void check_trace_options(const Model& model, Method method, const TraceOptions& options);
+// The length checks of check_trace_options() for a path of arc length `length` traced with
+// `options` otherwise: positive and finite, and within max_requested_steps steps.
+void check_trace_length(const Model& model, Method method, const TraceOptions& options, double length);
 
 // The tangent direction at `start` with polar angle `degrees` in the tangent plane of M-hat,
 // counter-clockwise about the normal (oriented like the start face's winding), measured from a
