@@ -24,6 +24,7 @@ add_executable(geotrace_tests
   test_fuzz_regressions.cpp
   test_threads.cpp
   test_output.cpp
+  test_end_state.cpp
   fuzz/fuzz_entries.cpp
 )
 target_link_libraries(geotrace_tests PRIVATE geotrace_engine geotrace_formats geotrace_render geotrace_testing

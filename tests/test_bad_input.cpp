@@ -425,7 +425,6 @@ TEST_CASE("bad input: automatic step tolerances not positive or finite, or with 
   // The automatic step ignores the fixed step's value.
   o.adaptive = false;
   o.step = Step::absolute(0.0);
-  o.control = StepControl::fixed;
   CHECK(trace(model, Method::png1, seed, {1, 0, 0}, o).termination == Termination::length);
 }
 

@@ -449,7 +449,7 @@ TEST_CASE("straightest: on the 642-vertex sphere paths from vertices follow grea
   CHECK(end < 1.6e-2);
 }
 
-TEST_CASE("straightest: on a flat Moebius strip a geodesic at height c returns at -c after one loop") {
+TEST_CASE("straightest: on a flat Moebius strip a geodesic at height c returns at -c after one loop, on the other side") {
   const Model m = model_of(make_folded_moebius(6));
   REQUIRE(!m.mesh().orientable());
   for (double c : {0.37, -0.61, 0.05}) {
@@ -463,9 +463,13 @@ TEST_CASE("straightest: on a flat Moebius strip a geodesic at height c returns a
       INFO("height ", c, " at x ", x, ": after one loop (", e1.x, ", ", e1.y, ")");
       CHECK(norm(e1 - Vec3{x, -c, 0.0}) < 1e-12);
       CHECK(norm(d1 - Vec3{1.0, 0.0, 0.0}) < 1e-12);
+      // The frame carried once round: the same tangent, on the other side of the paper.
+      CHECK(norm(once.end_tangent - Vec3{1.0, 0.0, 0.0}) < 1e-12);
+      CHECK(norm(once.start_normal + once.end_normal) < 1e-12);
       const GeodesicPath twice = trace_straightest(m, start, {1.0, 0.0, 0.0}, {.length = 24.0});
       CHECK(violations(m, twice, 24.0) == "");
       CHECK(norm(twice.points.back().xyz - Vec3{x, c, 0.0}) < 1e-12);
+      CHECK(norm(twice.start_normal - twice.end_normal) < 1e-12);
     }
   }
 }

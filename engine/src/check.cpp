@@ -84,6 +84,7 @@ class Checker {
   void check_lengths();
   void check_bounce();
   void check_frames();
+  void check_end_point();
   bool lies_in(const SurfacePoint& p, Face g) const;
   bool on_boundary(const SurfacePoint& p) const;
   double twin_gap(const Vec3& x);
@@ -313,6 +314,24 @@ void Checker::check_bounce() {
   }
 }
 
+// The end as a start point: a point of the mesh, and on the traced curve's last point (png1: the
+// M-hat point of the last step point; straightest: the last point).
+void Checker::check_end_point() {
+  const SurfacePoint& e = path_.end_surface_point;
+  const auto& l = e.bary;
+  if (!e.face.valid() || e.face.idx() >= mesh_.face_count() || !std::isfinite(l[0] + l[1] + l[2]) ||
+      !(std::abs(l[0] + l[1] + l[2] - 1.0) <= pc::png1_bary) ||
+      !(std::min({l[0], l[1], l[2]}) >= -pc::png1_bary))
+    return fail(Kind::end_point, "face " + std::to_string(e.face.idx()) + " (" + number(l[0]) + ", " + number(l[1]) +
+                                     ", " + number(l[2]) + ") is not a point of the mesh");
+  const auto last = std::find_if(path_.points.rbegin(), path_.points.rend(), [](const PathPoint& q) { return !q.crossing; });
+  if (last == path_.points.rend()) return;
+  const Vec3 x = png1_ ? model_.surface().position(e.face, e.bary) : mesh_.position(e);
+  const double gap = norm(x - (png1_ ? last->surface_xyz : last->xyz));
+  if (!(gap <= tol_.position))
+    fail(Kind::end_point, number(gap) + " from the last step point (face " + std::to_string(e.face.idx()) + ")");
+}
+
 // The frames at the ends, unit and orthogonal, and the tangents asked for, one unit vector per point.
 void Checker::check_frames() {
   const auto unit = [](const Vec3& v) { return is_finite(v) && std::abs(norm(v) - 1.0) <= pc::frame; };
@@ -323,6 +342,7 @@ void Checker::check_frames() {
   };
   frame("start", path_.start_tangent, path_.start_normal);
   frame("end", path_.end_tangent, path_.end_normal);
+  check_end_point();
   if (!request_.options.tangents) {
     if (!path_.tangents.empty()) fail(Kind::frame, std::to_string(path_.tangents.size()) + " tangents, none asked for");
     return;
@@ -342,7 +362,7 @@ const char* to_string(PathViolationKind kind) noexcept {
       "bary_range",      "bary_sum",       "xyz_mismatch", "surface_mismatch", "repeated_point", "no_common_face",
       "off_face",        "faces_not_adjacent", "surface_off", "foot_far", "length_over",     "length_short",
       "length_mesh",     "length_surface", "detour",     "bounce",      "boundary_off",    "max_steps_count",
-      "step_count",      "frame"};
+      "step_count",      "frame",          "end_point"};
   const auto i = std::size_t(kind);
   return i < names.size() ? names[i] : "unknown";
 }

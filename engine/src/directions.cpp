@@ -38,6 +38,13 @@ std::optional<Vec3> scaled_direction(const Vec3& v) {
   return v / largest;
 }
 
+std::optional<Vec3> tangent_direction(const Model& model, const SurfacePoint& start, const Vec3& v) {
+  const Vec3 n = model.surface().eval(start).normal;
+  const Vec3 tangent = v - dot(v, n) * n;
+  if (!(norm(tangent) > kParallelTolerance * norm(v))) return std::nullopt;
+  return normalize(tangent);
+}
+
 JobGrid::JobGrid(const Model& model, std::vector<SurfacePoint> starts, DirectionSet directions)
     : model_(model), starts_(std::move(starts)), directions_(std::move(directions)) {
   normals_.reserve(starts_.size());

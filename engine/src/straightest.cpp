@@ -110,6 +110,7 @@ class Tracer {
   bool segment(double& remaining);
   // Ends the path; false, for `return finish(...)` from the walk's steps.
   bool finish(Termination why, std::string message = {}) {
+    path_.end_surface_point = path_.points.back().point;
     path_.end_tangent = dir_;
     path_.end_normal = side_ * mesh_.face_normal(face_);
     path_.termination = why;

@@ -47,9 +47,11 @@ class PathBuilder {
     path_.start_normal = normal;
   }
 
-  // The path, ended at M-hat's unit tangent `tangent` with the normal carried to `normal`.
-  GeodesicPath finish(Termination why, double length_surface, const Vec3& tangent, const Vec3& normal,
-                      std::string message = {}) {
+  // The path, ended at the M-hat point `end` with M-hat's unit tangent `tangent` there and the
+  // normal carried to `normal`.
+  GeodesicPath finish(Termination why, double length_surface, const SurfacePoint& end, const Vec3& tangent,
+                      const Vec3& normal, std::string message = {}) {
+    path_.end_surface_point = end;
     path_.end_tangent = tangent;
     path_.end_normal = normal;
     path_.termination = why;

@@ -45,7 +45,7 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction, doubl
   path.set_start(here.tangent, side * here.shape.sample.normal);
   path.add_step_point(here.at, surface.position(here.at.face, here.at.bary), here.tangent);
   const auto finish = [&](Termination why, double s, std::string message = {}) {
-    return path.finish(why, s, here.tangent, side * here.shape.sample.normal, std::move(message));
+    return path.finish(why, s, here.at, here.tangent, side * here.shape.sample.normal, std::move(message));
   };
   SurfacePoint foot = here.at;  // the last point on M
   double s = 0.0, wanted = delta0;
@@ -67,7 +67,7 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction, doubl
       const Vec3 end_tangent = is_finite(tangent) && norm2(tangent) > 0.0 ? tangent : here.tangent;
       const double end_side = side * solver_.carried_sign(here.shape.sample.normal, normal);
       path.add_leg(polyline_.connect(foot, step.end, walked), xb, here.tangent, end_tangent);
-      return path.finish(Termination::boundary, s + norm(xb - here.shape.sample.position), end_tangent,
+      return path.finish(Termination::boundary, s + norm(xb - here.shape.sample.position), step.end, end_tangent,
                          end_side * normal);
     }
     const SurfacePoint next_foot = polyline_.project(step.end, step.end_shape.sample.position, step.end_shape.sample.normal,

@@ -18,7 +18,9 @@
 //               the polyline on M no detour around the M-hat curve; the M-hat curve not bouncing
 //   straightest surface_xyz == xyz, length_surface == length_mesh, one point per step
 //   frames      the start and end tangent and normal finite, unit and orthogonal; with
-//               TraceOptions::tangents one unit tangent per point, without it none
+//               TraceOptions::tangents one unit tangent per point, without it none; the end
+//               as a start point (end_surface_point) a point of the mesh at the last step point
+//               (png1: its M-hat point) within the position tolerance
 //
 // Tolerances. png1 is iterative (Newton in the patch parameters, projections onto M, crossings
 // found by 2x2 solves) and sums lengths over up to ~1e5 steps, so it is held to 1e-9:
@@ -103,8 +105,9 @@ enum class PathViolationKind {
   max_steps_count,     // Termination::max_steps, steps not the cap TraceOptions::max_steps
   step_count,          // straightest: not one point more than steps
   frame,               // a start or end frame not unit and orthogonal; tangents not one unit vector per point as asked
+  end_point,           // end_surface_point not a point of the mesh, or not at the last step point
 };
-inline constexpr std::size_t path_violation_kind_count = std::size_t(PathViolationKind::frame) + 1;
+inline constexpr std::size_t path_violation_kind_count = std::size_t(PathViolationKind::end_point) + 1;
 const char* to_string(PathViolationKind kind) noexcept;  // the enumerator's name
 
 struct PathViolation {

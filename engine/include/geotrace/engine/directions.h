@@ -22,6 +22,14 @@ std::vector<std::uint32_t> random_vertices(const HalfedgeMesh& mesh, std::size_t
 // overflow nor underflow when projected; nullopt for the zero vector (or one that is not finite).
 std::optional<Vec3> scaled_direction(const Vec3& v);
 
+// A start direction at `start` as JobGrid makes it of a vector: `v` projected into the tangent
+// plane of M-hat there and normalised; nullopt when nothing tangent is left (v zero, not finite,
+// or parallel to the normal: its tangent part shorter than 1e-9 of its length, where trace()
+// would refuse it). For jobs that pair each start with its own direction (geotrace trace --jobs):
+// with BatchJob::length for their own lengths, a vector of BatchJob is such a batch. Pass huge or
+// tiny vectors through scaled_direction() first, as JobGrid's callers do.
+std::optional<Vec3> tangent_direction(const Model& model, const SurfacePoint& start, const Vec3& v);
+
 // The directions traced from every seed, in this order: the vectors, the angles, then `evenly`
 // angles 360 k / evenly degrees (k = 0 .. evenly - 1).
 struct DirectionSet {

@@ -54,6 +54,12 @@ struct GeodesicPath {
   // carries the last step's tangent projected into its tangent plane.
   Vec3 start_tangent, start_normal;
   Vec3 end_tangent, end_normal;
+  // The end as a start point: a path traced from here along end_tangent continues this one (the
+  // two together trace the path of their summed length, to within the step's error). png1: the
+  // last M-hat point's patch face and barycentrics, which name the traced curve's point exactly
+  // where the last point on M (points.back().point, its foot) names another point of M-hat;
+  // straightest: the last point's.
+  SurfacePoint end_surface_point;
   // With TraceOptions::tangents, the unit tangent at every point (tangents[i] at points[i]): at a
   // step point the traced curve's; at a crossing point (png1's inserted edge and vertex crossings)
   // the tangent of the step point before it, the one its step started with. straightest: the
