@@ -98,6 +98,27 @@ TEST_CASE("on the unit sphere the expmap matches the exact geodesic polar coordi
   CHECK(e.max_rho_mapped < 1.05);    // ... and none far outside
 }
 
+TEST_CASE("the default expmap (automatic steps, samples h/16 apart) matches the exact map as fixed h/8 steps do") {
+  const Model m = exact(make_icosphere(4));
+  const ExpMapOptions options{.radius = 1.0, .directions = 60};
+  REQUIRE(options.trace.control == StepControl::automatic);
+  const ExpMap map = compute_expmap(m, vertex_seed(m, 100), options);
+  const SphereError e = sphere_error(m, 100, map);
+  std::size_t steps = 0;
+  for (const GeodesicPath& ray : map.rays) steps += ray.steps;
+  MESSAGE("2562 V, r 1, 60 directions, automatic step: " << steps / map.rays.size() << " steps per ray, " << map.inside
+                                                          << " vertices with uv, " << map.ambiguous << " ambiguous; uv error max "
+                                                          << e.max << ", mean " << e.mean << ", beyond the interpolation bound "
+                                                          << e.excess);
+  // Measured (2026-12-22): 30 steps per ray; max 7.53e-4, mean 2.07e-4, beyond the bound 1.7e-5:
+  // fixed h/8 steps' figures (the test above), with the same bounds. Interpolated linearly between
+  // the automatic step's points, as fixed steps are, the excess was 1.1e-4 and the mean 2.7e-4.
+  CHECK(map.ambiguous == 0);
+  CHECK(e.max < 8.5e-4);
+  CHECK(e.mean < 2.6e-4);
+  CHECK(e.excess < 6e-5);
+}
+
 TEST_CASE("the expmap error falls as the square of the ray spacing and with the mesh size") {
   const Model fine = exact(make_icosphere(4)), coarse = exact(make_icosphere(3));
   auto error = [](const Model& m, int directions) {

@@ -29,31 +29,70 @@ Sample lerp(const Sample& a, const Sample& b, double w) {
           normalize(a.normal + w * (b.normal - a.normal)), a.rho + w * (b.rho - a.rho)};
 }
 
+// A step point of a ray: its sample, and the traced curve's point and unit tangent there.
+struct StepPoint {
+  Sample sample;
+  Vec3 curve, tangent;
+};
+
+// The arc length of a curve between two points a chord c apart whose unit tangents there make the
+// angle theta: c (theta / 2) / sin(theta / 2), the arc of the circle with those end tangents,
+// exact to O(c^3) of the curvature's change where the chord alone is short by k^2 c^3 / 24.
+double arc_from_chord(double chord, const Vec3& ta, const Vec3& tb) {
+  const double half = 0.5 * std::acos(std::clamp(dot(ta, tb), -1.0, 1.0));
+  return half > 1e-8 ? chord * half / std::sin(half) : chord;
+}
+
+// The sample at fraction w of the way from step point a to step point b, an arc length `arc`
+// apart. With tangents, the curve's point is their cubic Hermite interpolant in arc length
+// (O(arc^4), where a straight line between step points an automatic step apart misses the curve
+// by its sagitta k arc^2 / 8) and the flat and lifted points keep their offsets from it, linearly
+// interpolated (they are offsets along the normal, which vary slowly); else all linear.
+Sample between(const StepPoint& a, const StepPoint& b, double arc, double w, bool tangents) {
+  Sample s = lerp(a.sample, b.sample, w);
+  if (!tangents) return s;
+  const double w2 = w * w, w3 = w2 * w;
+  const Vec3 curve = (2 * w3 - 3 * w2 + 1) * a.curve + (w3 - 2 * w2 + w) * arc * a.tangent + (-2 * w3 + 3 * w2) * b.curve +
+                     (w3 - w2) * arc * b.tangent;
+  const Vec3 along = a.curve + w * (b.curve - a.curve);  // where the linear interpolation put the curve
+  s.flat = s.flat + (curve - along);
+  s.lifted = s.lifted + (curve - along);
+  return s;
+}
+
 // The ray's samples at arc lengths 0, delta, 2 delta, ... short of its end, and its end. The arc
 // length of a step point is the sum of the chords between the traced curve's points before it
 // (surface_xyz): i delta for a fixed png1 step, whose sectional step lands at chord distance delta.
+// A ray traced with tangents (png1's automatic steps, about an edge long) measures each step's arc
+// from its chord and end tangents instead, and interpolates between its step points along the
+// Hermite cubic (between()).
 std::vector<Sample> sample_ray(const Model& model, const GeodesicPath& ray, double delta, const Vec3& seed_normal) {
-  std::vector<Sample> steps;
-  const PathPoint* previous = nullptr;
-  for (const PathPoint& p : ray.points) {
+  const bool tangents = !ray.tangents.empty();
+  std::vector<StepPoint> steps;
+  for (std::size_t i = 0; i < ray.points.size(); ++i) {
+    const PathPoint& p = ray.points[i];
     if (p.crossing) continue;
     const SurfaceSample lifted = model.surface().eval(p.point);
-    Sample s{p.xyz, lifted.position, lifted.normal, 0.0};
-    if (dot(s.normal, steps.empty() ? seed_normal : steps.back().normal) < 0.0) s.normal = -s.normal;
-    if (previous) s.rho = steps.back().rho + norm(p.surface_xyz - previous->surface_xyz);
-    previous = &p;
-    steps.push_back(s);
+    StepPoint q{{p.xyz, lifted.position, lifted.normal, 0.0}, p.surface_xyz, tangents ? ray.tangents[i] : Vec3{}};
+    if (dot(q.sample.normal, steps.empty() ? seed_normal : steps.back().sample.normal) < 0.0) q.sample.normal = -q.sample.normal;
+    if (!steps.empty()) {
+      const StepPoint& b = steps.back();
+      const double chord = norm(q.curve - b.curve);
+      q.sample.rho = b.sample.rho + (tangents ? arc_from_chord(chord, b.tangent, q.tangent) : chord);
+    }
+    steps.push_back(q);
   }
   std::vector<Sample> samples;
-  const double end = steps.back().rho;
+  const double end = steps.back().sample.rho;
   std::size_t m = 0;
   for (std::size_t j = 0; double(j) * delta < end - 1e-9 * delta; ++j) {
     const double s = double(j) * delta;
-    while (steps[m + 1].rho <= s) ++m;  // stops before the last step point: its rho is end > s
-    samples.push_back(lerp(steps[m], steps[m + 1], (s - steps[m].rho) / (steps[m + 1].rho - steps[m].rho)));
+    while (steps[m + 1].sample.rho <= s) ++m;  // stops before the last step point: its rho is end > s
+    const double arc = steps[m + 1].sample.rho - steps[m].sample.rho;
+    samples.push_back(between(steps[m], steps[m + 1], arc, (s - steps[m].sample.rho) / arc, tangents));
     samples.back().rho = s;
   }
-  samples.push_back(steps.back());
+  samples.push_back(steps.back().sample);
   return samples;
 }
 
@@ -217,6 +256,8 @@ ExpMap compute_expmap(const Model& model, const SurfacePoint& seed, const ExpMap
   const std::size_t n = std::size_t(options.directions);
   TraceOptions trace_options = options.trace;
   trace_options.length = options.radius;
+  // Automatic steps are about an edge long: the samples between them follow the curve's tangents.
+  trace_options.tangents = options.method == Method::png1 && options.trace.control == StepControl::automatic;
   const Vec3 seed_normal = model.surface().eval(seed).normal;
   map.rays.resize(n);
   std::vector<std::vector<Sample>> samples(n);

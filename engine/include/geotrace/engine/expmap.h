@@ -3,8 +3,11 @@
 //
 // N rays of length r leave the seed at theta_k = 2 pi k / N (direction_at_angle's convention:
 // counter-clockwise about the M-hat normal at the seed). Each is sampled at arc lengths 0, delta,
-// 2 delta, ... and at its end, delta being the trace step: for a fixed png1 step these are its step
-// points; adaptive and straightest paths are interpolated linearly in arc length. Sample j of ray k
+// 2 delta, ... and at its end, delta being TraceOptions::step (h/16 unless set): for a fixed png1
+// step these are its step points; adaptive and straightest paths are interpolated linearly in arc
+// length, and png1's automatic steps (the default, about an edge long) along the cubic Hermite
+// curve of their points and tangents, their arc lengths measured from chords and tangents
+// (docs/mathematics.md §7). Sample j of ray k
 // has uv = rho_j (cos theta_k, sin theta_k). The sector between rays k and k + 1 (cyclic) is cut
 // into cells by equal sample indices on both rays, on the rays' points on M (PathPoint::xyz): a
 // triangle at the seed, then quads; a sector ends where the shorter of its rays ends (boundary,
@@ -40,13 +43,13 @@ struct ExpMapOptions {
   double radius = 0.0;  // geodesic radius r of the disc, > 0
   int directions = 60;  // N radial geodesics at angles 360 k / N (direction_at_angle convention), >= 3
   Method method = Method::png1;
-  TraceOptions trace;  // step (also the sample spacing, > 0), adaptive, projection; length is set to radius
+  TraceOptions trace;  // control (automatic unless set), step (also the sample spacing, > 0), adaptive, projection; length is set to radius
 };
 
 struct ExpMap {
   SurfacePoint seed;
   double radius = 0.0;  // r, as asked
-  std::vector<GeodesicPath> rays;                        // ray k at angle 360 k / N
+  std::vector<GeodesicPath> rays;                        // ray k at angle 360 k / N (with tangents, for automatic steps)
   std::vector<std::optional<std::array<double, 2>>> uv;  // per mesh vertex: rho (cos theta, sin theta), or nullopt
   std::size_t inside = 0;     // vertices given uv
   // Vertices left without uv because rays crossed over them (beyond the injectivity radius):
