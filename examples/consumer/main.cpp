@@ -18,13 +18,23 @@ int main() {
   std::printf("geotrace %s: %zu vertices, %zu faces, h = %.4f\n", GEOTRACE_VERSION_STRING, model.mesh().vertex_count(),
               model.mesh().face_count(), model.mean_edge_length());
 
-  geotrace::TraceOptions options;  // png1 at the default step h/16
+  geotrace::TraceOptions options;  // png1 with the default automatic step (tolerance 1e-4 h)
   options.length = 2.0;
   const geotrace::SurfacePoint top = geotrace::vertex_point(model, 4);
   const geotrace::GeodesicPath path =
       geotrace::trace(model, geotrace::Method::png1, top, geotrace::direction_at_angle(model, top, 0.0), options);
   std::printf("one path: %s, %zu points, length on the mesh %.4f\n", geotrace::to_string(path.termination),
               path.points.size(), path.length_mesh);
+
+  // Its end state chains: a path from its end along its end tangent, turned 90 degrees left about
+  // the end normal, and the start's tangent carried along both (parallel transport).
+  const geotrace::Vec3 turn = geotrace::cross(path.end_normal, path.end_tangent);
+  options.length = 1.0;
+  const geotrace::GeodesicPath next = geotrace::trace(model, geotrace::Method::png1, path.end_surface_point, turn, options);
+  const geotrace::Vec3 carried = geotrace::transport(next, geotrace::transport(path, path.start_tangent));
+  std::printf("chained: ends at (%.4f, %.4f, %.4f), the start tangent carried to (%.4f, %.4f, %.4f)\n",
+              next.points.back().xyz.x, next.points.back().xyz.y, next.points.back().xyz.z, carried.x, carried.y, carried.z);
+  options.length = 2.0;
 
   const geotrace::SurfacePoint inside = geotrace::face_point(model, 0, {0.2, 0.3, 0.5});
   geotrace::BatchOptions batch;
@@ -56,6 +66,7 @@ int main() {
   std::printf("two threads: lengths %.4f %.4f\n", lengths[0], lengths[1]);
 
   const bool ok = finished == 12 && path.termination == geotrace::Termination::length &&
+                  next.termination == geotrace::Termination::length && std::abs(geotrace::norm(carried) - 1.0) < 1e-12 &&
                   std::abs(total / 12 - 2.0) < 1e-9 && std::abs(lengths[0] - 2.0) < 1e-9 && std::abs(lengths[1] - 2.0) < 1e-9;
   return ok ? 0 : 1;
 }

@@ -157,14 +157,15 @@ TriangleSoup decode_soup(Decoder& in) {
 // ending is allowed (with its message), and M-hat need not lie near M (on meshes as coarse and as
 // degenerate as these the feet on M legitimately wander: a foot 5e11 longest edges of its sliver
 // face from its M-hat point was found in the first minutes of fuzzing).
-void check_trace(const Model& m, const PathRequest& request, double diameter, double h) {
-  const GeodesicPath path = geotrace::trace(m, request.method, request.start, request.direction, request.options);
+GeodesicPath check_trace(const Model& m, const PathRequest& request, double diameter, double h) {
+  GeodesicPath path = geotrace::trace(m, request.method, request.start, request.direction, request.options);
   const PathCheck check = check_path(m, path, {.request = request, .diameter = diameter, .allow_degenerate = true, .surface_near_mesh = false});
-  if (check.ok()) return;
+  if (check.ok()) return path;
   const TraceOptions& options = request.options;
   fail(check.summary() + " (" + to_string(path.termination) + " after " + std::to_string(path.steps) + " steps, " +
        std::to_string(path.points.size()) + " points, length " + format_number(options.length) + ", step " +
        format_number(options.step.value) + ", h " + format_number(h) + ")");
+  return path;
 }
 
 }  // namespace
@@ -179,7 +180,10 @@ void read_off(Bytes bytes) { read(parse_off, "fuzz.off", bytes); }
 // the generator's, none, or a signed byte triple per vertex); the seed face (16 bits, mod the
 // face count), its kind (mod 3: vertex, edge, interior) and corner (mod 3), then one byte (edge
 // parameter) or three (interior weights); the length (h (1 + b mod 64) / 8); the step (h 2^-(b
-// mod 6)); the direction (odd: an angle byte, b 360 / 256 degrees; even: a signed byte triple).
+// mod 6)); the direction (odd: an angle byte, b 360 / 256 degrees; even: a signed byte triple);
+// extras (bit 0 the automatic step instead of the fixed one and adaptive, bit 1 tangents, bit 2
+// the path continued from its end: end_surface_point along end_tangent, which is never bad input,
+// for the same length, and checked too). Inputs from before the extras byte read it as 0.
 void trace(Bytes bytes) {
   Decoder in(bytes);
   const std::uint8_t flags = in.byte();
@@ -248,7 +252,16 @@ void trace(Bytes bytes) {
       const double x = in.signed_byte(), y = in.signed_byte(), z = in.signed_byte();
       direction = Vec3{x, y, z};
     }
-    check_trace(model, {method, seed, direction, options}, diagonal, h);
+    const std::uint8_t extras = in.byte();
+    if (extras & 1) options.control = StepControl::automatic, options.adaptive = false;
+    options.tangents = extras & 2;
+    const GeodesicPath path = check_trace(model, {method, seed, direction, options}, diagonal, h);
+    if (!(extras & 4)) return;
+    try {
+      check_trace(model, {method, path.end_surface_point, path.end_tangent, options}, diagonal, h);
+    } catch (const Error& e) {
+      fail(std::string("the path's end state is refused as a start: ") + e.what());
+    }
   } catch (const Error&) {
     // A direction along the normal or not finite (direction_at_angle where the reference edge is
     // normal to the surface) is an input error.
