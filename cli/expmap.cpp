@@ -24,7 +24,10 @@ class ExpmapCommand : public Command {
     expmap->add_option("--directions", directions_, "Radial geodesics")
         ->capture_default_str()
         ->check(CLI::Range(3, 1000000));
-    expmap->add_option("--step", step_, "Step: auto, a multiple of h (0.0625h) or absolute")->capture_default_str();
+    expmap->add_option("--step", step_,
+                       "Step: auto (error-controlled, the rays sampled every 0.0625h) or a fixed step, a multiple of h "
+                       "(0.0625h) or absolute, which is also the sample spacing")
+        ->capture_default_str();
     expmap->add_option("--tolerance", tolerance_, "--step auto: local error bound of a step, a multiple of h or absolute")
         ->capture_default_str();
     expmap->add_option("--method", method_, "png1 or straightest")->capture_default_str()->check(is_name_of<Method>());
@@ -51,7 +54,7 @@ class ExpmapCommand : public Command {
   std::string seed_;
   double radius_ = 0.0;
   int directions_ = 60;
-  std::string step_ = "0.0625h";
+  std::string step_ = "auto";
   std::string tolerance_ = default_tolerance_text();
   std::string method_ = "png1";
   std::string out_;

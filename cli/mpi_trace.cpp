@@ -84,7 +84,7 @@ class ShardFormatter {
  public:
   explicit ShardFormatter(const ShardedOutput& o)
       : layout_(o), out_(o), text_(o.format == OutputFormat::npy ? OutputFormat::json : o.format, o.info),
-        npy_(o.info.with_surface_points) {}
+        npy_(o.info.with_surface_points, o.info.with_tangents) {}
 
   void format(const BatchPosition& at, const BatchJob& j, const GeodesicPath& path, std::span<std::string> bytes) const {
     if (out_.points) {

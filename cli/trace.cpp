@@ -4,14 +4,18 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <optional>
 #include <span>
+#include <sstream>
+#include <string_view>
 #include <utility>
 
 #include "command.h"
 #include "geotrace/engine/batch.h"
 #include "geotrace/engine/directions.h"
+#include "geotrace/engine/names.h"
 #include "geotrace/engine/seed.h"
 #include "geotrace/formats/atomic_file.h"
 #include "geotrace/formats/npy_writer.h"
@@ -29,7 +33,8 @@ namespace {
 
 // --adaptive's step when --step is not given: the fixed default of the library (TraceOptions).
 constexpr const char* kAdaptiveDefaultStep = "0.0625h";
-
+// A --jobs direction written as an angle: "angle:DEG".
+constexpr std::string_view kAnglePrefix = "angle:";
 
 // Seeds, one per line, '#' starting a comment; errors name the file and line.
 std::vector<Seed> read_seeds_file(const std::string& path) {
@@ -50,6 +55,89 @@ std::vector<Seed> read_seeds_file(const std::string& path) {
   }
   if (seeds.empty()) throw InputError(path + ": no seeds in the file");
   return seeds;
+}
+
+// One line of a --jobs file as written: its seed, its direction (a vector or an angle) and its
+// length if it gives one.
+struct JobLine {
+  Seed seed;
+  std::optional<Vec3> vector;  // X,Y,Z, scaled as --dir's (scaled_direction); else
+  double angle = 0.0;          // angle:DEG, degrees as direction_at_angle() measures them
+  std::optional<double> length;
+};
+
+// The fields of a jobs line, SEED DIRECTION [LENGTH]; throws InputError naming the field at fault.
+// `default_length`: --length was given, so LENGTH may be left out.
+JobLine parse_job_line(const std::vector<std::string>& fields, bool default_length) {
+  if (fields.size() < 2) throw InputError("no DIRECTION after the seed (expected SEED DIRECTION [LENGTH])");
+  if (fields.size() > 3)
+    throw InputError(std::to_string(fields.size()) + " fields, expected SEED DIRECTION [LENGTH]");
+  JobLine job;
+  job.seed = parse_seed(fields[0]);
+  const std::string& direction = fields[1];
+  if (direction.starts_with(kAnglePrefix)) {
+    const std::optional<Quantity> degrees = parse_quantity(direction.substr(kAnglePrefix.size()), {});
+    if (!degrees) throw InputError("direction '" + direction + "': expected angle:DEG, DEG a finite number of degrees");
+    job.angle = degrees->value;
+  } else {
+    try {
+      job.vector = scaled_direction(parse_vector(direction, "direction"));
+    } catch (const InputError&) {
+      throw InputError("direction '" + direction + "': expected X,Y,Z (three finite numbers) or angle:DEG");
+    }
+    if (!job.vector) throw InputError("direction '" + direction + "': the direction is zero");
+  }
+  if (fields.size() == 3) {
+    const std::optional<Quantity> length = parse_quantity(fields[2], {});
+    if (!length || !(length->value > 0.0))
+      throw InputError("length '" + fields[2] + "': expected a positive finite number");
+    job.length = length->value;
+  } else if (!default_length) {
+    throw InputError("no LENGTH, and no --length to default to");
+  }
+  return job;
+}
+
+// The job of a line on the mesh: the seed resolved, the direction made as JobGrid makes it
+// (tangent_direction), the length (the line's, else `length`, --length's) checked as --length's.
+BatchJob resolve_job(const Model& model, const BatchOptions& options, const JobLine& line, double length,
+                     std::size_t index) {
+  const SurfacePoint start = resolve_seed(model, line.seed);
+  const Vec3 v = line.vector ? *line.vector : direction_at_angle(model, start, line.angle);
+  const std::optional<Vec3> direction = tangent_direction(model, start, v);
+  if (!direction)
+    throw InputError("seed '" + line.seed.text + "': the direction is parallel to the surface normal there");
+  const double own = line.length.value_or(length);
+  check_trace_length(model, options.method, options.trace, own);
+  return BatchJob{start, *direction, index, index, own};
+}
+
+// Paired jobs (--jobs), one path per line: SEED DIRECTION [LENGTH], whitespace-separated, '#'
+// starting a comment; job i, of the i-th line that is not blank or a comment, is labelled seed i
+// and direction i. Every line is checked, its errors naming the file and line, before anything
+// is traced. `length`: --length, when given, for the lines without a LENGTH. The jobs are held
+// (80 bytes each): every line must be read before the first path is written.
+std::vector<BatchJob> read_jobs_file(const std::string& path, const Model& model, const BatchOptions& options,
+                                     std::optional<double> length) {
+  if (std::filesystem::is_directory(path)) throw InputError(path + ": is a directory, not a jobs file");
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot read the jobs file");
+  std::vector<BatchJob> jobs;
+  std::string text;
+  for (std::size_t n = 1; std::getline(in, text); ++n) {
+    std::istringstream words(text.substr(0, text.find('#')));
+    std::vector<std::string> fields;
+    for (std::string word; words >> word;) fields.push_back(std::move(word));
+    if (fields.empty()) continue;
+    try {
+      const JobLine line = parse_job_line(fields, length.has_value());
+      jobs.push_back(resolve_job(model, options, line, length.value_or(0.0), jobs.size()));
+    } catch (const InputError& err) {
+      throw InputError(path + ": line " + std::to_string(n) + ": " + err.what());
+    }
+  }
+  if (jobs.empty()) throw InputError(path + ": no jobs in the file");
+  return jobs;
 }
 
 // The seed of a vertex, written "v:ID" in messages as a user would write it.
@@ -136,11 +224,15 @@ class TraceCommand : public Command {
     add_seed_options(*trace);
     trace->add_option("--threads", threads_, "Threads (default: all cores)")->check(CLI::Range(1, 65536));
     trace->add_option("--summary", summary_,
-                      "CSV file with one row per path (seed, direction, termination, lengths, end point)");
+                      "CSV file with one row per path (seed, direction, termination, lengths, end point, end tangent "
+                      "and normal)");
+    trace->add_flag("--tangents", tangents_,
+                    "Also write the unit tangent at every point (JSON \"tangent\", CSV tx,ty,tz, npy tangents.npy)");
     trace->add_flag("--no-progress", no_progress_, "No progress bar on stderr");
     trace->add_flag("--quiet", quiet_, "Nothing on stderr but errors");
     add_direction_options(*trace);
     add_output_options(*trace);
+    jobs_option_->excludes("--seed", "--seeds", "--random-seeds", "--dir", "--angle", "--directions");
     return *trace;
   }
 
@@ -160,18 +252,21 @@ class TraceCommand : public Command {
   OutputFormat output_format() const;
   std::optional<RenderOptions> picture() const;
   BatchOptions batch_options(Method method) const;
-  void write(const Model& model, const JobGrid& jobs, const BatchOptions& options, OutputFormat format,
-             const std::optional<RenderOptions>& drawing) const;
+  bool length_given() const { return length_option_->count() > 0; }
+  void write(const Model& model, std::size_t count, const std::function<BatchJob(std::size_t)>& job,
+             const BatchOptions& options, OutputFormat format, const std::optional<RenderOptions>& drawing) const;
 
   MeshArguments mesh_;
   std::vector<std::string> seeds_;
-  std::string seeds_file_;
+  std::string seeds_file_, jobs_file_;
+  CLI::Option* jobs_option_ = nullptr;
   std::size_t random_seeds_ = 0;
   std::uint64_t rng_seed_ = 1;
   std::vector<std::string> dirs_;
   std::vector<double> angles_;
   int directions_ = 0;
   double length_ = 0.0;
+  CLI::Option* length_option_ = nullptr;
   // The default: automatic steps, or h/16 with --adaptive (which sets its own steps' lengths).
   std::string step_ = "auto";
   bool step_given() const { return step_option_ && step_option_->count() > 0; }
@@ -182,7 +277,7 @@ class TraceCommand : public Command {
   std::string projection_ = "normal";
   std::string out_, format_, summary_;
   int threads_ = 0;
-  bool no_progress_ = false, quiet_ = false;
+  bool no_progress_ = false, quiet_ = false, tangents_ = false;
   std::string render_, render_color_by_ = "direction", render_tube_radius_ = "1.5px", render_view_;
   int render_width_ = 1200, render_height_ = 800, render_samples_ = 4;
 };
@@ -192,13 +287,19 @@ void TraceCommand::add_seed_options(CLI::App& trace) {
   trace.add_option("--seeds", seeds_file_, "File of seeds, one per line ('#' comments)");
   trace.add_option("--random-seeds", random_seeds_, "K distinct random vertices as seeds");
   trace.add_option("--rng-seed", rng_seed_, "Random generator seed for --random-seeds")->capture_default_str();
+  jobs_option_ = trace.add_option("--jobs", jobs_file_,
+                                  "File of paired jobs instead of seeds and directions, one path per line: SEED "
+                                  "DIRECTION [LENGTH], DIRECTION X,Y,Z or angle:DEG, LENGTH by default --length ('#' "
+                                  "comments)");
 }
 
 void TraceCommand::add_direction_options(CLI::App& trace) {
   trace.add_option("--dir", dirs_, "Direction X,Y,Z, projected into the tangent plane (repeatable)");
   trace.add_option("--angle", angles_, "Direction as an angle in degrees from the reference direction (repeatable)");
   trace.add_option("--directions", directions_, "N evenly spaced directions per seed")->check(CLI::Range(1, 1000000000));
-  trace.add_option("--length", length_, "Arc length L of every path")->required();
+  // Required, but with --jobs only when a line gives no LENGTH: usage_problem() and read_jobs_file() say so.
+  length_option_ =
+      trace.add_option("--length", length_, "Arc length L of every path (required; with --jobs, of the lines without LENGTH)");
   step_option_ = trace.add_option("--step", step_,
                    "Step: auto (error-controlled; 0.0625h with --adaptive), a multiple of the mean edge length h "
                    "(0.0625h) or absolute")
@@ -289,6 +390,7 @@ std::optional<RenderOptions> TraceCommand::picture() const {
 }
 
 std::string TraceCommand::usage_problem() const {
+  if (jobs_file_.empty() && !length_given()) return "--length is required";
   // Under MPI every rank traces paths that rank 0 would have to gather again to draw them.
   if (mpi::active() && !render_.empty()) return "--render is not available under mpirun: trace, then geotrace render --paths";
   return {};
@@ -302,19 +404,31 @@ BatchOptions TraceCommand::batch_options(Method method) const {
   set_step(options.trace, adaptive_ && !step_given() ? kAdaptiveDefaultStep : step_, tolerance_);
   options.trace.adaptive = adaptive_;
   options.trace.projection = parse_enum<Projection>(projection_).value();
+  options.trace.tangents = tangents_;
   return options;
 }
 
 void TraceCommand::run() const {
-  std::vector<Seed> seeds = given_seeds();
-  const DirectionSet directions = given_directions();
-  if (!(length_ > 0.0) || !std::isfinite(length_)) throw InputError("--length must be a positive finite number");
+  const bool paired = !jobs_file_.empty();  // --jobs, which excludes the seed and direction options
+  std::vector<Seed> seeds = paired ? std::vector<Seed>{} : given_seeds();
+  const DirectionSet directions = paired ? DirectionSet{} : given_directions();
+  if (length_given() && (!(length_ > 0.0) || !std::isfinite(length_)))
+    throw InputError("--length must be a positive finite number");
   const OutputFormat format = output_format();
   const Method method = parse_enum<Method>(method_).value();
   const std::optional<RenderOptions> drawing = picture();
 
   const Model model = mesh_.load();
-  const BatchOptions options = batch_options(method);
+  BatchOptions options = batch_options(method);
+  if (paired) {
+    const std::vector<BatchJob> jobs =
+        read_jobs_file(jobs_file_, model, options, length_given() ? std::optional(length_) : std::nullopt);
+    // Without --length every job has a length of its own (BatchJob::length); the options' length
+    // is then only what check_trace_options needs to check the rest.
+    if (!length_given()) options.trace.length = jobs.front().length;
+    check_trace_options(model, method, options.trace);  // before anything is written
+    return write(model, jobs.size(), [&](std::size_t i) { return jobs[i]; }, options, format, drawing);
+  }
   check_trace_options(model, method, options.trace);  // before anything is written
   for (const std::uint32_t v : random_vertices(model.mesh(), random_seeds_, rng_seed_)) seeds.push_back(vertex_seed(v));
   std::vector<SurfacePoint> starts;
@@ -322,19 +436,22 @@ void TraceCommand::run() const {
   const JobGrid jobs(model, std::move(starts), directions);
   if (const std::optional<NormalDirection> parallel = jobs.normal_direction())
     throw InputError("seed '" + seeds[parallel->seed].text + "': the direction is parallel to the surface normal there");
-  write(model, jobs, options, format, drawing);
+  write(model, jobs.size(), [&](std::size_t i) { return jobs(i); }, options, format, drawing);
 }
 
-void TraceCommand::write(const Model& model, const JobGrid& jobs, const BatchOptions& options, OutputFormat format,
+void TraceCommand::write(const Model& model, std::size_t count, const std::function<BatchJob(std::size_t)>& job,
+                         const BatchOptions& options, OutputFormat format,
                          const std::optional<RenderOptions>& drawing) const {
-  OutputInfo info{model.path(), to_string(options.method), options.trace.length,
+  OutputInfo info{model.path(), to_string(options.method), std::nullopt,
                   options.trace.step.length(model.mean_edge_length()), options.method == Method::png1};
+  if (length_given()) info.length = options.trace.length;  // else --jobs lines with lengths of their own
   if (options.method == Method::png1 && options.trace.control == StepControl::automatic)
     info.tolerance = options.trace.tolerance.length(model.mean_edge_length());
-  Progress progress(jobs.size(), mpi::is_root() && !quiet_ && !no_progress_ && ::isatty(STDERR_FILENO));
+  info.with_tangents = options.trace.tangents;
+  Progress progress(count, mpi::is_root() && !quiet_ && !no_progress_ && ::isatty(STDERR_FILENO));
   const bool points_out = !out_.empty() || summary_.empty();
   const auto trace_sharded_into = [&](std::ostream* points, NpyWriter* arrays, std::ostream* summary) {
-    trace_sharded(model, jobs.size(), [&](std::size_t i) { return jobs(i); }, options,
+    trace_sharded(model, count, job, options,
                   {format, points_out, !summary_.empty(), info, points, arrays, summary, &progress});
   };
   if (mpi::active()) mpi::remove_temporaries_on_failure({out_, summary_});
@@ -347,7 +464,7 @@ void TraceCommand::write(const Model& model, const JobGrid& jobs, const BatchOpt
     if (mpi::active()) return trace_sharded_into(points, arrays ? &*arrays : nullptr, summary);
     PathSinks sinks({points, arrays ? &*arrays : nullptr, summary}, format, info, drawing ? &drawn : nullptr, tolerance,
                     progress);
-    trace_batch(model, jobs.size(), [&](std::size_t i) { return jobs(i); }, options, sinks.output());
+    trace_batch(model, count, job, options, sinks.output());
     sinks.finish();
   };
   const bool text_out = !out_.empty() && !arrays;

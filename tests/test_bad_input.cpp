@@ -549,3 +549,68 @@ TEST_CASE("bad input: an error inside a batch reaches the caller as its InputErr
     CHECK(delivered < 200);
   }
 }
+
+TEST_CASE("bad input: a bad --jobs line exits 1 with one line naming the file and line, and nothing is written") {
+  // Exact normals: vertex 0 of the icosphere sits at (-1, t, 0) / |.|, t the golden ratio.
+  const std::string mesh = test::write_temp("ico.obj", obj_text(make_icosphere(1)));
+  const std::string good = "# two good lines before the bad one\nv:1 1,0,0 0.5\n\nv:2 angle:10\n";  // lines 1-4
+  const std::vector<std::pair<std::string, std::string>> lines{
+      {"x:1 1,0,0 1", "seed 'x:1': expected v:IDX, f:FACE:B0,B1,B2, e:V0,V1:T or p:X,Y,Z"},
+      {"v:99999 1,0,0 1", "seed 'v:99999': vertex 99999 out of range (the mesh has 42 vertices)"},
+      {"f:0:0.5,0.5,0.5 1,0,0 1", "seed 'f:0:0.5,0.5,0.5': barycentric coordinates must sum to 1"},
+      {"v:1 a,b,c 1", "direction 'a,b,c': expected X,Y,Z (three finite numbers) or angle:DEG"},
+      {"v:1 1,0 1", "direction '1,0': expected X,Y,Z"},
+      {"v:1 1,0,0,0 1", "direction '1,0,0,0': expected X,Y,Z"},
+      {"v:1 nan,0,0 1", "direction 'nan,0,0': expected X,Y,Z"},
+      {"v:1 1,inf,0 1", "direction '1,inf,0': expected X,Y,Z"},
+      {"v:1 0,0,0 1", "direction '0,0,0': the direction is zero"},
+      {"v:1 -0,0,-0", "direction '-0,0,-0': the direction is zero"},
+      {"v:1 angle:abc 1", "direction 'angle:abc': expected angle:DEG, DEG a finite number of degrees"},
+      {"v:1 angle:nan 1", "direction 'angle:nan': expected angle:DEG"},
+      {"v:1 angle: 1", "direction 'angle:': expected angle:DEG"},
+      {"v:0 -1,1.6180339887498949,0 1", "seed 'v:0': the direction is parallel to the surface normal there"},
+      {"v:1 1,0,0 0", "length '0': expected a positive finite number"},
+      {"v:1 1,0,0 -2", "length '-2': expected a positive finite number"},
+      {"v:1 1,0,0 abc", "length 'abc': expected a positive finite number"},
+      {"v:1 1,0,0 nan", "length 'nan': expected a positive finite number"},
+      {"v:1 1,0,0 inf", "length 'inf': expected a positive finite number"},
+      {"v:1 1,0,0 1h", "length '1h': expected a positive finite number"},
+      {"v:1 1,0,0 1e300", "length 1e+300 needs"},
+      {"v:1", "no DIRECTION after the seed (expected SEED DIRECTION [LENGTH])"},
+      {"v:1 1,0,0 1 2", "4 fields, expected SEED DIRECTION [LENGTH]"},
+  };
+  for (const auto& [line, needle] : lines) {
+    const std::string jobs = test::write_temp("jobs.txt", good + line + "\n");
+    const std::string dir = test::temp_dir();
+    for (const char* output : {" --out DIR/p.json --summary DIR/s.csv", " --format npy --out DIR/arrays"}) {
+      std::string args = "trace " + mesh + " --normals file --jobs " + jobs + " --length 1" + output;
+      for (std::size_t at; (at = args.find("DIR")) != std::string::npos;) args.replace(at, 3, dir);
+      check_cli(args, 1, jobs + ": line 5: " + needle);
+      CHECK_MESSAGE(folder_is_empty(dir), line);
+    }
+  }
+  // A line without LENGTH needs --length; with every line's own LENGTH, --length may be left out.
+  const std::string jobs = test::write_temp("jobs.txt", "v:1 1,0,0 0.5\nv:2 angle:10\n");
+  check_cli_out("trace " + mesh + " --jobs " + jobs, 1, jobs + ": line 2: no LENGTH, and no --length to default to");
+  CHECK(run_geotrace("trace " + mesh + " --jobs " + test::write_temp("own.txt", "v:1 1,0,0 0.5\n")).exit_code == 0);
+  check_cli_out("trace " + mesh + " --jobs " + jobs + " --length 0", 1, "--length must be a positive finite number");
+  // The file itself.
+  check_cli_out("trace " + mesh + " --jobs /nonexistent/jobs.txt --length 1", 1, "/nonexistent/jobs.txt: cannot read the jobs file");
+  const std::string folder = test::temp_dir();
+  check_cli_out("trace " + mesh + " --jobs " + folder + " --length 1", 1, folder + ": is a directory, not a jobs file");
+  const std::string empty = test::write_temp("empty.txt", "# only a comment\n\n   \n");
+  check_cli_out("trace " + mesh + " --jobs " + empty + " --length 1", 1, empty + ": no jobs in the file");
+  check_cli_out("trace " + mesh + " --jobs " + test::write_temp("none.txt", "") + " --length 1", 1, "no jobs in the file");
+}
+
+TEST_CASE("bad input: --jobs with seed or direction options is a usage error (exit 2)") {
+  const std::string jobs = test::write_temp("jobs.txt", "v:1 1,0,0\n");
+  const std::string seeds = test::write_temp("seeds.txt", "v:1\n");
+  for (const std::string& other : std::vector<std::string>{"--seed v:1", "--seeds " + seeds, "--random-seeds 2",
+                                                            "--dir 1,0,0", "--angle 30", "--directions 4"}) {
+    CAPTURE(other);
+    check_cli_out("trace icosphere:1 --jobs " + jobs + " --length 1 " + other, 2, "excludes");
+  }
+  // --length stays required without --jobs, as the parser required it before.
+  check_cli_out("trace icosphere:1 --seed v:1 --dir 1,0,0", 2, "--length is required");
+}

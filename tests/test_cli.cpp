@@ -2,11 +2,14 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "geotrace/mesh/generators.h"
 #include "support.h"
@@ -280,4 +283,221 @@ TEST_CASE("geotrace expmap writes the mesh with polar texture coordinates, bad o
   check_error("expmap " + mesh + " --seed v:9999 --radius 1 --out " + out, 1, "out of range");
   check_error("expmap " + mesh + " --seed v:0 --radius 1 --directions 2 --out " + out, 2, "usage error");
   check_error("expmap " + mesh + " --seed v:0 --radius 1", 2, "--out");
+}
+
+namespace {
+
+std::string slurp_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// A path object without its labels, seed and direction: what a --jobs path shares with the same
+// path traced from --seed and --dir or --angle.
+nlohmann::json unlabelled(nlohmann::json path) {
+  path.erase("seed");
+  path.erase("direction");
+  return path;
+}
+
+// Four jobs on the unit sphere: a vector, an angle from a face point with the default length, a
+// vector from a vertex, an angle from a point seed; comments, a blank line and a tab between fields.
+const std::string kJobs =
+    "# SEED DIRECTION [LENGTH]\n"
+    "v:5 1,0,0 0.5\n"
+    "\n"
+    "f:10:0.2,0.3,0.5\tangle:30    # a face point, the default length\n"
+    "v:7 0,0,1\n"
+    "  p:0,0,2 angle:-45 1.25\n";
+const double kJobLengths[] = {0.5, 0.7, 0.7, 1.25};  // with --length 0.7
+
+}  // namespace
+
+TEST_CASE("geotrace trace --jobs traces line i as path i, from its seed in its direction to its own length") {
+  const std::string jobs = test::write_temp("jobs.txt", kJobs), dir = test::temp_dir();
+  const test::CommandResult r = run_geotrace("trace icosphere:3 --jobs " + jobs + " --length 0.7 --out " + dir +
+                                             "/p.json --summary " + dir + "/s.csv");
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.err.empty());
+  const auto j = nlohmann::json::parse(slurp_file(dir + "/p.json"));
+  CHECK(j["length"] == 0.7);
+  REQUIRE(j["paths"].size() == 4);
+  std::istringstream summary(slurp_file(dir + "/s.csv"));
+  std::string row;
+  std::getline(summary, row);  // the header
+  for (std::size_t i = 0; i < 4; ++i) {
+    CAPTURE(i);
+    const auto& p = j["paths"][i];
+    CHECK(p["seed"] == i);
+    CHECK(p["direction"] == i);
+    CHECK(p["termination"] == "length");  // a closed sphere: every path reaches its length, exactly
+    CHECK(p["length_surface"].get<double>() == kJobLengths[i]);
+    REQUIRE(std::getline(summary, row));
+    std::vector<std::string> cells;
+    std::istringstream fields(row);
+    for (std::string cell; std::getline(fields, cell, ',');) cells.push_back(cell);
+    REQUIRE(cells.size() == 24);
+    CHECK(cells[0] == std::to_string(i));
+    CHECK(cells[1] == std::to_string(i));
+    CHECK(std::stod(cells[4]) == kJobLengths[i]);
+  }
+  // p:0,0,2 lands on the sphere's top.
+  CHECK(j["paths"][3]["points"][0]["xyz"][2].get<double>() > 0.99);
+}
+
+TEST_CASE("a --jobs line traces the path that --seed with --dir or --angle traces, to the last digit") {
+  const std::string jobs = test::write_temp("jobs.txt", kJobs), dir = test::temp_dir();
+  REQUIRE(run_geotrace("trace icosphere:3 --jobs " + jobs + " --length 0.7 --out " + dir + "/jobs.json").exit_code == 0);
+  const auto paired = nlohmann::json::parse(slurp_file(dir + "/jobs.json"))["paths"];
+  const std::vector<std::string> grid{"--seed v:5 --dir 1,0,0 --length 0.5", "--seed f:10:0.2,0.3,0.5 --angle 30 --length 0.7",
+                                      "--seed v:7 --dir 0,0,1 --length 0.7", "--seed p:0,0,2 --angle -45 --length 1.25"};
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    CAPTURE(grid[i]);
+    REQUIRE(run_geotrace("trace icosphere:3 " + grid[i] + " --out " + dir + "/one.json").exit_code == 0);
+    const auto one = nlohmann::json::parse(slurp_file(dir + "/one.json"))["paths"];
+    REQUIRE(one.size() == 1);
+    CHECK(unlabelled(paired[i]).dump() == unlabelled(one[0]).dump());
+  }
+}
+
+TEST_CASE("geotrace trace --jobs without --length, every line with its own: every format, any thread count") {
+  const std::string jobs =
+      test::write_temp("jobs.txt", "v:1 angle:0 0.3\nv:2 angle:90 0.6\nv:3 1,1,1 0.9\nv:4 angle:200 1.2\nv:9 0,1,0 0.4\n");
+  const std::string dir = test::temp_dir();
+  const std::string t = "trace icosphere:2 --jobs " + jobs + " --quiet";
+  for (const char* format : {"json", "csv", "obj", "npy"}) {
+    CAPTURE(format);
+    for (int threads : {1, 2}) {
+      const std::string out = dir + "/t" + std::to_string(threads) + "." + format;
+      REQUIRE(run_geotrace(t + " --format " + format + " --threads " + std::to_string(threads) + " --out " + out +
+                           " --summary " + dir + "/s" + std::to_string(threads) + ".csv")
+                  .exit_code == 0);
+    }
+    if (std::string(format) == "npy") {
+      for (const char* file : {"points.npy", "end_tangent.npy", "length_surface.npy", "seed.npy", "meta.json"})
+        CHECK(slurp_file(dir + "/t1.npy/" + file) == slurp_file(dir + "/t2.npy/" + file));
+      CHECK(nlohmann::json::parse(slurp_file(dir + "/t1.npy/meta.json"))["length"].is_null());
+    } else {
+      CHECK(slurp_file(dir + "/t1." + format) == slurp_file(dir + "/t2." + format));
+    }
+    CHECK(slurp_file(dir + "/s1.csv") == slurp_file(dir + "/s2.csv"));
+  }
+  const auto j = nlohmann::json::parse(slurp_file(dir + "/t1.json"));
+  CHECK(j["length"].is_null());  // no one length: each path has its own
+  REQUIRE(j["paths"].size() == 5);
+  const double lengths[] = {0.3, 0.6, 0.9, 1.2, 0.4};
+  for (std::size_t i = 0; i < 5; ++i) CHECK(j["paths"][i]["length_surface"].get<double>() == lengths[i]);
+  const std::string csv = slurp_file(dir + "/t1.csv");
+  CHECK(csv.find("\n4,4,4,0,") != std::string::npos);  // path 4 is line 4's seed 4, direction 4
+}
+
+TEST_CASE("geotrace trace --tangents writes a unit tangent per point in JSON and CSV, the end frame always") {
+  const std::string dir = test::temp_dir();
+  const std::string t = "trace torus:24,12,1,0.4 --seed v:5 --directions 3 --length 2 --quiet";
+  REQUIRE(run_geotrace(t + " --tangents --out " + dir + "/with.json").exit_code == 0);
+  REQUIRE(run_geotrace(t + " --out " + dir + "/without.json").exit_code == 0);
+  REQUIRE(run_geotrace(t + " --tangents --out " + dir + "/with.csv").exit_code == 0);
+  auto with = nlohmann::json::parse(slurp_file(dir + "/with.json"));
+  const auto without = nlohmann::json::parse(slurp_file(dir + "/without.json"));
+  const auto unit = [](const nlohmann::json& v) {
+    return std::abs(std::hypot(v[0].get<double>(), v[1].get<double>(), v[2].get<double>()) - 1.0) < 1e-9;
+  };
+  std::size_t points = 0, not_unit = 0;
+  std::vector<nlohmann::json> tangents;  // in CSV row order
+  for (auto& p : with["paths"]) {
+    CHECK(unit(p["end_tangent"]));
+    CHECK(unit(p["end_normal"]));
+    for (auto& q : p["points"]) {
+      REQUIRE(q.contains("tangent"));
+      not_unit += !unit(q["tangent"]);
+      tangents.push_back(q["tangent"]);
+      q.erase("tangent");
+      ++points;
+    }
+  }
+  CHECK(points > 30);
+  CHECK(not_unit == 0);
+  CHECK(with == without);  // asking for tangents changes nothing else
+  for (const auto& p : without["paths"]) {
+    CHECK(p.contains("end_tangent"));
+    CHECK_FALSE(p["points"][0].contains("tangent"));
+  }
+  std::istringstream csv(slurp_file(dir + "/with.csv"));
+  std::string row;
+  std::getline(csv, row);
+  CHECK(row == "path,seed,direction,point,face,b0,b1,b2,x,y,z,sx,sy,sz,termination,tx,ty,tz");
+  std::size_t rows = 0, differ = 0;
+  for (; std::getline(csv, row); ++rows) {
+    std::vector<std::string> cells;
+    std::istringstream fields(row);
+    for (std::string cell; std::getline(fields, cell, ',');) cells.push_back(cell);
+    REQUIRE(cells.size() == 18);
+    REQUIRE(rows < tangents.size());
+    for (std::size_t c = 0; c < 3; ++c) differ += std::stod(cells[15 + c]) != tangents[rows][c].get<double>();
+  }
+  CHECK(rows == points);
+  CHECK(differ == 0);
+  const test::CommandResult flat = run_geotrace(t + " --tangents --method straightest --format csv");
+  REQUIRE(flat.exit_code == 0);
+  CHECK(flat.out.rfind("path,seed,direction,point,face,b0,b1,b2,x,y,z,termination,tx,ty,tz\n", 0) == 0);
+}
+
+TEST_CASE("geotrace expmap steps automatically by default, sampling the rays every h/16") {
+  const std::string dir = test::temp_dir();
+  const std::string e = "expmap icosphere:3 --seed v:0 --radius 0.8 --directions 24 --out " + dir;
+  REQUIRE(run_geotrace(e + "/default.obj").exit_code == 0);
+  REQUIRE(run_geotrace(e + "/auto.obj --step auto").exit_code == 0);
+  REQUIRE(run_geotrace(e + "/fixed.obj --step 0.0625h").exit_code == 0);
+  CHECK(slurp_file(dir + "/default.obj") == slurp_file(dir + "/auto.obj"));
+  CHECK(slurp_file(dir + "/default.obj") != slurp_file(dir + "/fixed.obj"));  // the comparison can tell them apart
+  const test::CommandResult help = run_geotrace("expmap --help");
+  CHECK(help.out.find("--step TEXT=auto") != std::string::npos);
+}
+
+TEST_CASE("a summary's end state as --jobs lines continues its paths: L1 then L2 ends where L1 + L2 does") {
+  // The summary's end_surface_* name each path's last M-hat point (its end_face, end_b* the foot on
+  // M) and %.17g prints them exactly, so a jobs line "f:FACE:B0,B1,B2 TX,TY,TZ L2" restarts on the
+  // traced curve.
+  const std::string dir = test::temp_dir();
+  const std::string common = "trace icosphere:3 --normals file --seed v:5 --seed v:200 --directions 6 --quiet ";
+  REQUIRE(run_geotrace(common + "--length 2.5 --out " + dir + "/whole.json").exit_code == 0);
+  REQUIRE(run_geotrace(common + "--length 1 --summary " + dir + "/first.csv").exit_code == 0);
+  std::istringstream summary(slurp_file(dir + "/first.csv"));
+  std::string row, jobs;
+  std::getline(summary, row);
+  std::vector<std::string> header;
+  {
+    std::istringstream fields(row);
+    for (std::string cell; std::getline(fields, cell, ',');) header.push_back(cell);
+  }
+  const auto column = [&](const std::string& name) {
+    return std::size_t(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  while (std::getline(summary, row)) {
+    std::vector<std::string> cells;
+    std::istringstream fields(row);
+    for (std::string cell; std::getline(fields, cell, ',');) cells.push_back(cell);
+    REQUIRE(cells.size() == header.size());
+    jobs += "f:" + cells[column("end_surface_face")] + ":" + cells[column("end_surface_b0")] + "," +
+            cells[column("end_surface_b1")] + "," + cells[column("end_surface_b2")] + " " + cells[column("end_tx")] + "," +
+            cells[column("end_ty")] + "," + cells[column("end_tz")] + " 1.5\n";
+  }
+  const std::string file = test::write_temp("continue.txt", jobs);
+  const test::CommandResult r = run_geotrace("trace icosphere:3 --normals file --quiet --jobs " + file + " --out " + dir + "/second.json");
+  REQUIRE(r.exit_code == 0);
+  const auto whole = nlohmann::json::parse(slurp_file(dir + "/whole.json"))["paths"];
+  const auto second = nlohmann::json::parse(slurp_file(dir + "/second.json"))["paths"];
+  REQUIRE(whole.size() == 12);
+  REQUIRE(second.size() == 12);
+  double gap = 0.0;
+  for (std::size_t i = 0; i < 12; ++i) {
+    const auto a = whole[i]["points"].back()["surface_xyz"], b = second[i]["points"].back()["surface_xyz"];
+    gap = std::max(gap, std::hypot(a[0].get<double>() - b[0].get<double>(), a[1].get<double>() - b[1].get<double>(),
+                                   a[2].get<double>() - b[2].get<double>()));
+  }
+  MESSAGE("12 paths on the exact-normal icosphere continued from their summary rows: the end " << gap
+                                                                                               << " from the whole path's");
+  // Measured 1.8e-5: of the order of the automatic step's tolerance, 1e-4 h = 1.5e-5 here, as the
+  // library's chaining (tests/test_end_state.cpp).
+  CHECK(gap < 5e-5);
 }

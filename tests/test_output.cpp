@@ -140,18 +140,18 @@ TEST_CASE("geotrace trace writes byte-identical json, csv, obj, summaries and np
         test::run_geotrace(kTrace + " --threads " + std::to_string(threads) + " --format npy --out " + dir + "/arrays");
     REQUIRE(r.exit_code == 0);
     const std::map<std::string, std::string> files = folder_files(dir + "/arrays");
-    CHECK(files.size() == 16);  // 14 arrays, messages.jsonl, meta.json
+    CHECK(files.size() == 20);  // 18 arrays (no tangents.npy without --tangents), messages.jsonl, meta.json
     if (threads == 1) first = files;
     else
       CHECK(files == first);
   }
 }
 
-TEST_CASE("the npy arrays hold exactly the values of the CSV points and the JSON paths") {
-  const std::string dir = test::temp_dir();
-  REQUIRE(test::run_geotrace(kTrace + " --threads 2 --format npy --out " + dir + "/arrays").exit_code == 0);
-  REQUIRE(test::run_geotrace(kTrace + " --threads 2 --out " + dir + "/paths.csv").exit_code == 0);
-  REQUIRE(test::run_geotrace(kTrace + " --threads 2 --out " + dir + "/paths.json").exit_code == 0);
+TEST_CASE("the npy arrays hold exactly the values of the CSV points and the JSON paths, tangents and end frames too") {
+  const std::string dir = test::temp_dir(), traced = kTrace + " --tangents --threads 2";
+  REQUIRE(test::run_geotrace(traced + " --format npy --out " + dir + "/arrays").exit_code == 0);
+  REQUIRE(test::run_geotrace(traced + " --out " + dir + "/paths.csv").exit_code == 0);
+  REQUIRE(test::run_geotrace(traced + " --out " + dir + "/paths.json").exit_code == 0);
   const std::map<std::string, NpyArray> a = read_npy_folder(dir + "/arrays");
   const nlohmann::json meta = nlohmann::json::parse(slurp(dir + "/arrays/meta.json"));
   const nlohmann::json paths = nlohmann::json::parse(slurp(dir + "/paths.json"))["paths"];
@@ -170,8 +170,12 @@ TEST_CASE("the npy arrays hold exactly the values of the CSV points and the JSON
   REQUIRE(a.at("offsets").rows() == p + 1);
   CHECK(a.at("offsets").at<std::int64_t>(p) == std::int64_t(n));
   std::size_t mismatches = 0;
-  for (std::size_t r = 0; r < n; ++r) {  // path,seed,direction,point,face,b0,b1,b2,x,y,z,sx,sy,sz,termination
+  REQUIRE(a.at("tangents").shape == std::vector<std::size_t>{n, 3});
+  REQUIRE(a.at("end_tangent").shape == std::vector<std::size_t>{p, 3});
+  REQUIRE(a.at("end_normal").shape == std::vector<std::size_t>{p, 3});
+  for (std::size_t r = 0; r < n; ++r) {  // path,seed,direction,point,face,b0,b1,b2,x,y,z,sx,sy,sz,termination,tx,ty,tz
     const std::vector<std::string>& row = rows[r + 1];
+    REQUIRE(row.size() == 18);
     const std::size_t path = std::stoull(row[0]), k = std::stoull(row[3]);
     mismatches += std::size_t(a.at("offsets").at<std::int64_t>(path) + std::int64_t(k)) != r;
     mismatches += a.at("faces").at<std::uint32_t>(r) != std::stoul(row[4]);
@@ -179,6 +183,7 @@ TEST_CASE("the npy arrays hold exactly the values of the CSV points and the JSON
       mismatches += a.at("bary").at<double>(3 * r + c) != std::stod(row[5 + c]);
       mismatches += a.at("points").at<double>(3 * r + c) != std::stod(row[8 + c]);
       mismatches += a.at("surface_points").at<double>(3 * r + c) != std::stod(row[11 + c]);
+      mismatches += a.at("tangents").at<double>(3 * r + c) != std::stod(row[15 + c]);
     }
   }
   CHECK(mismatches == 0);
@@ -187,7 +192,11 @@ TEST_CASE("the npy arrays hold exactly the values of the CSV points and the JSON
     const nlohmann::json& j = paths[i];
     mismatches += a.at("seed").at<std::int64_t>(i) != j["seed"].get<std::int64_t>();
     mismatches += a.at("direction").at<std::int64_t>(i) != j["direction"].get<std::int64_t>();
-    for (std::size_t c = 0; c < 3; ++c) mismatches += a.at("direction_xyz").at<double>(3 * i + c) != j["direction_xyz"][c];
+    for (std::size_t c = 0; c < 3; ++c) {
+      mismatches += a.at("direction_xyz").at<double>(3 * i + c) != j["direction_xyz"][c];
+      mismatches += a.at("end_tangent").at<double>(3 * i + c) != j["end_tangent"][c];
+      mismatches += a.at("end_normal").at<double>(3 * i + c) != j["end_normal"][c];
+    }
     mismatches += meta["termination_codes"][j["termination"].get<std::string>()] != a.at("termination").at<std::uint8_t>(i);
     mismatches += a.at("length_mesh").at<double>(i) != j["length_mesh"].get<double>();
     mismatches += a.at("length_surface").at<double>(i) != j["length_surface"].get<double>();
@@ -198,6 +207,8 @@ TEST_CASE("the npy arrays hold exactly the values of the CSV points and the JSON
     for (std::size_t k = 0; k < j["points"].size(); ++k) {
       const bool crossing = j["points"][k].value("crossing", false);
       mismatches += (a.at("crossing").at<std::uint8_t>(first + k) != 0) != crossing;
+      for (std::size_t c = 0; c < 3; ++c)
+        mismatches += a.at("tangents").at<double>(3 * (first + k) + c) != j["points"][k]["tangent"][c];
       crossings += crossing;
     }
   }
@@ -209,8 +220,10 @@ TEST_CASE("straightest paths leave surface_points.npy out, and meta.json lists w
   const std::string dir = test::temp_dir();
   REQUIRE(test::run_geotrace(kTrace + " --method straightest --format npy --out " + dir + "/arrays").exit_code == 0);
   CHECK_FALSE(fs::exists(dir + "/arrays/surface_points.npy"));
+  CHECK_FALSE(fs::exists(dir + "/arrays/tangents.npy"));  // without --tangents
+  CHECK(fs::exists(dir + "/arrays/end_tangent.npy"));
   const nlohmann::json meta = nlohmann::json::parse(slurp(dir + "/arrays/meta.json"));
-  CHECK(meta["arrays"].size() == 13);
+  CHECK(meta["arrays"].size() == 17);
   CHECK_FALSE(meta["arrays"].contains("surface_points"));
   CHECK(meta["method"] == "straightest");
 }
@@ -394,7 +407,7 @@ TEST_CASE("the OBJ text in two halves and npy offsets shifted afterwards are the
   CHECK(shifted == direct);
 }
 
-TEST_CASE("the JSON writer writes the bytes nlohmann::json's dump() gives for the same path") {
+TEST_CASE("the JSON writer writes the bytes nlohmann::json's dump() gives for the same path, end frame and tangents") {
   // The reference is the json tree the writer once built per path; the values include what JSON
   // cannot hold (written null), signed zeros, subnormals, a message to escape, crossings.
   std::mt19937_64 rng(9);
@@ -418,22 +431,99 @@ TEST_CASE("the JSON writer writes the bytes nlohmann::json's dump() gives for th
   path.length_surface = -0.0;
   path.steps = 123456789;
   path.fallback_steps = 2;
+  path.end_tangent = {any_double(), -0.0, 1e-300};
+  path.end_normal = {std::numeric_limits<double>::quiet_NaN(), any_double(), 0.1};
+  path.end_surface_point = {Face{77}, {any_double(), -0.0, 5e-324}};
+  for (std::size_t i = 0; i < path.points.size(); ++i) path.tangents.push_back({any_double(), specials[i % 8], any_double()});
   const Vec3 direction{0.6, -0.8, 0.0};
-  for (const bool surface : {true, false}) {
-    CAPTURE(surface);
-    nlohmann::json points = nlohmann::json::array();
-    for (const PathPoint& p : path.points) {
-      nlohmann::json q = {{"face", p.point.face.idx()}, {"bary", p.point.bary}, {"xyz", {p.xyz.x, p.xyz.y, p.xyz.z}}};
-      if (surface) q["surface_xyz"] = {p.surface_xyz.x, p.surface_xyz.y, p.surface_xyz.z};
-      if (p.crossing) q["crossing"] = true;
-      points.push_back(std::move(q));
+  const auto array = [](const Vec3& v) { return nlohmann::json{v.x, v.y, v.z}; };
+  for (const bool surface : {true, false})
+    for (const bool tangents : {false, true}) {
+      CAPTURE(surface);
+      CAPTURE(tangents);
+      nlohmann::json points = nlohmann::json::array();
+      for (std::size_t k = 0; k < path.points.size(); ++k) {
+        const PathPoint& p = path.points[k];
+        nlohmann::json q = {{"face", p.point.face.idx()}, {"bary", p.point.bary}, {"xyz", array(p.xyz)}};
+        if (surface) q["surface_xyz"] = array(p.surface_xyz);
+        if (tangents) q["tangent"] = array(path.tangents[k]);
+        if (p.crossing) q["crossing"] = true;
+        points.push_back(std::move(q));
+      }
+      const nlohmann::json j = {{"seed", 4},          {"direction", 11},           {"direction_xyz", {0.6, -0.8, 0.0}},
+                                {"termination", "degenerate"}, {"length_mesh", path.length_mesh},
+                                {"length_surface", -0.0}, {"steps", path.steps}, {"fallback_steps", 2},
+                                {"end_tangent", array(path.end_tangent)}, {"end_normal", array(path.end_normal)},
+                                {"end_surface_face", 77}, {"end_surface_bary", path.end_surface_point.bary},
+                                {"message", path.message},    {"points", points}};
+      OutputInfo info{"m", "png1", 1.0, 0.1, surface};
+      info.with_tangents = tangents;
+      std::string got;
+      PathFormatter(OutputFormat::json, info).append(got, {3, 0}, BatchJob{{}, direction, 4, 11}, path);
+      CHECK(got == ",\n" + j.dump());
     }
-    const nlohmann::json j = {{"seed", 4},          {"direction", 11},           {"direction_xyz", {0.6, -0.8, 0.0}},
-                              {"termination", "degenerate"}, {"length_mesh", path.length_mesh},
-                              {"length_surface", -0.0}, {"steps", path.steps}, {"fallback_steps", 2},
-                              {"message", path.message},    {"points", points}};
-    std::string got;
-    PathFormatter(OutputFormat::json, {"m", "png1", 1.0, 0.1, surface}).append(got, {3, 0}, BatchJob{{}, direction, 4, 11}, path);
-    CHECK(got == ",\n" + j.dump());
-  }
+}
+
+TEST_CASE("the CSV writers append the tangent after termination and the end state after the message, as %.17g") {
+  GeodesicPath path;
+  path.points.push_back({SurfacePoint{Face{2}, {0.25, 0.25, 0.5}}, {1, 2, 3}, {4, 5, 6}, false});
+  path.points.push_back({SurfacePoint{Face{3}, {0.0, 0.5, 0.5}}, {7, 8, 9}, {10, 11, 12}, true});
+  path.tangents = {{0.6, 0.8, 0.0}, {-1.0 / 3, 2.0 / 3, 2.0 / 3}};
+  path.termination = Termination::degenerate;
+  path.message = "stuck, at\nthe fold";
+  path.end_tangent = {-1.0 / 3, 2.0 / 3, 2.0 / 3};
+  path.end_normal = {0.1, -0.0, 1e-300};
+  path.end_surface_point = {Face{9}, {0.125, 1.0 / 3, 1.0 - 0.125 - 1.0 / 3}};
+  const auto g17 = [](const Vec3& v) {
+    char cell[96];
+    std::snprintf(cell, sizeof cell, "%.17g,%.17g,%.17g", v.x, v.y, v.z);
+    return std::string(cell);
+  };
+  OutputInfo info{"m", "straightest", 1.0, 0.1, false};
+  info.with_tangents = true;
+  std::string points;
+  PathFormatter csv(OutputFormat::csv, info);
+  csv.append(points, {5, 0}, BatchJob{{}, {1, 0, 0}, 7, 8}, path);
+  CHECK(csv.head() == "path,seed,direction,point,face,b0,b1,b2,x,y,z,termination,tx,ty,tz\n");
+  CHECK(points == "5,7,8,0,2,0.25,0.25,0.5,1,2,3,degenerate," + g17(path.tangents[0]) + "\n" +
+                      "5,7,8,1,3,0,0.5,0.5,7,8,9,degenerate," + g17(path.tangents[1]) + "\n");
+  info.with_tangents = false;
+  points.clear();
+  PathFormatter(OutputFormat::csv, info).append(points, {5, 0}, BatchJob{{}, {1, 0, 0}, 7, 8}, path);
+  CHECK(points.rfind("5,7,8,0,2,0.25,0.25,0.5,1,2,3,degenerate\n", 0) == 0);
+
+  std::string summary;
+  SummaryFormatter::append(summary, BatchJob{{}, {1, 0, 0}, 7, 8}, path);
+  CHECK(SummaryFormatter::head() ==
+        "seed,direction,termination,length_mesh,length_surface,steps,end_face,end_b0,end_b1,end_b2,end_x,end_y,end_z,"
+        "message,end_tx,end_ty,end_tz,end_nx,end_ny,end_nz,end_surface_face,end_surface_b0,end_surface_b1,"
+        "end_surface_b2\n");
+  const auto& b = path.end_surface_point.bary;
+  CHECK(summary == "7,8,degenerate,0,0,0,3,0,0.5,0.5,7,8,9,stuck; at;the fold," + g17(path.end_tangent) + "," +
+                       g17(path.end_normal) + ",9," + g17({b[0], b[1], b[2]}) + "\n");
+}
+
+TEST_CASE("the writers refuse tangents asked for of a path traced without them") {
+  GeodesicPath path;
+  path.points.push_back({SurfacePoint{Face{2}, {1, 0, 0}}, {1, 2, 3}, {1, 2, 3}, false});
+  OutputInfo info{"m", "png1", 1.0, 0.1, true};
+  info.with_tangents = true;
+  std::string out;
+  for (const OutputFormat format : {OutputFormat::json, OutputFormat::csv})
+    CHECK_THROWS_AS(PathFormatter(format, info).append(out, {}, BatchJob{}, path), std::invalid_argument);
+  std::vector<std::string> bytes(NpyFormatter::buffers());
+  CHECK_THROWS_AS(NpyFormatter(true, true).format(bytes, {}, BatchJob{}, path), std::invalid_argument);
+  path.tangents.push_back({1, 0, 0});
+  CHECK_NOTHROW(NpyFormatter(true, true).format(bytes, {}, BatchJob{}, path));
+}
+
+TEST_CASE("a document without one length for every path writes its length null") {
+  OutputInfo info{"m", "png1", std::nullopt, 0.1, true};
+  CHECK(nlohmann::json::parse(PathFormatter(OutputFormat::json, info).head() + "]}")["length"].is_null());
+  info.length = 2.5;
+  CHECK(nlohmann::json::parse(PathFormatter(OutputFormat::json, info).head() + "]}")["length"] == 2.5);
+  const std::string dir = test::temp_dir();
+  NpyWriter arrays(dir + "/arrays", {"m", "png1", std::nullopt, 0.1, true});
+  arrays.finish();
+  CHECK(nlohmann::json::parse(slurp(dir + "/arrays/meta.json"))["length"].is_null());
 }

@@ -37,7 +37,8 @@ struct ArraySpec {
 // The files of the folder, in the order of `Slot` (the byte buffers of a chunk).
 enum Slot : std::size_t {
   points, surface_points, faces, bary, crossing, offsets, seed, direction, direction_xyz, termination,
-  length_mesh, length_surface, steps, fallback_steps, messages, slot_count
+  length_mesh, length_surface, steps, fallback_steps, end_tangent, end_normal, end_surface_face, end_surface_bary, tangents,
+  messages, slot_count
 };
 
 constexpr std::array<ArraySpec, messages> kArrays{{
@@ -55,6 +56,11 @@ constexpr std::array<ArraySpec, messages> kArrays{{
     {"length_surface", "<f8", 8, 1, Rows::path, "arc length travelled on M-hat"},
     {"steps", "<i8", 8, 1, Rows::path, "integration steps (png1) or faces crossed (straightest)"},
     {"fallback_steps", "<i8", 8, 1, Rows::path, "png1 steps taken as a walk along the tangent"},
+    {"end_tangent", "<f8", 8, 3, Rows::path, "the unit tangent at its last point"},
+    {"end_normal", "<f8", 8, 3, Rows::path, "the unit surface normal there, carried continuously from the start"},
+    {"end_surface_face", "<u4", 4, 1, Rows::path, "the end as a start point: its face (png1: of the M-hat point)"},
+    {"end_surface_bary", "<f8", 8, 3, Rows::path, "the end as a start point: its barycentrics in that face"},
+    {"tangents", "<f8", 8, 3, Rows::point, "the unit tangent at the point (--tangents only)"},
 }};
 constexpr const char* kMessagesFile = "messages.jsonl";
 
@@ -106,6 +112,9 @@ std::size_t NpyFormatter::buffers() { return slot_count; }
 
 void NpyFormatter::format(std::span<std::string> bytes, const BatchPosition& at, const BatchJob& job,
                           const GeodesicPath& path) const {
+  if (with_tangents_ && path.tangents.size() != path.points.size())
+    throw std::invalid_argument("NpyFormatter: tangents asked for, but a path has " + std::to_string(path.tangents.size()) +
+                                " for " + std::to_string(path.points.size()) + " points (TraceOptions::tangents)");
   for (const PathPoint& p : path.points) {
     put(bytes[points], p.xyz);
     if (with_surface_points_) put(bytes[surface_points], p.surface_xyz);
@@ -122,6 +131,12 @@ void NpyFormatter::format(std::span<std::string> bytes, const BatchPosition& at,
   put(bytes[length_surface], path.length_surface);
   put(bytes[steps], std::int64_t(path.steps));
   put(bytes[fallback_steps], std::int64_t(path.fallback_steps));
+  put(bytes[end_tangent], path.end_tangent);
+  put(bytes[end_normal], path.end_normal);
+  put(bytes[end_surface_face], path.end_surface_point.face.idx());
+  for (const double b : path.end_surface_point.bary) put(bytes[end_surface_bary], b);
+  if (with_tangents_)
+    for (const Vec3& t : path.tangents) put(bytes[tangents], t);
   if (!path.message.empty()) bytes[messages] += nlohmann::json{{"path", at.index}, {"message", path.message}}.dump() + "\n";
 }
 
@@ -141,10 +156,11 @@ void NpyFormatter::shift_offsets(std::span<std::string> bytes, std::size_t shift
 }
 
 NpyWriter::NpyWriter(const std::string& folder, OutputInfo info)
-    : info_(std::move(info)), formatter_(info_.with_surface_points), folder_(folder, is_npy_output) {
+    : info_(std::move(info)), formatter_(info_.with_surface_points, info_.with_tangents),
+      folder_(folder, is_npy_output) {
   files_.resize(slot_count);
   for (std::size_t s = 0; s < slot_count; ++s) {
-    if (s == surface_points && !info_.with_surface_points) continue;
+    if ((s == surface_points && !info_.with_surface_points) || (s == tangents && !info_.with_tangents)) continue;
     const std::string name = s == messages ? std::string(kMessagesFile) : std::string(kArrays[s].name) + ".npy";
     const fs::path path = folder_.temp() / name;
     files_[s] = std::make_unique<File>(File{path, std::ofstream(path, std::ios::binary | std::ios::trunc)});
@@ -182,7 +198,7 @@ std::string NpyWriter::meta() const {
           {"version", kFormatVersion},
           {"mesh", info_.mesh},
           {"method", info_.method},
-          {"length", info_.length},
+          {"length", info_.length ? nlohmann::json(*info_.length) : nlohmann::json(nullptr)},
           {"step", info_.step},
           {"paths", paths_},
           {"points", points_},

@@ -48,16 +48,33 @@ TextLine& json_array(TextLine& line, double a, double b, double c) {
   return json_number(line, c) << ']';
 }
 
+TextLine& json_array(TextLine& line, const Vec3& v) { return json_array(line, v.x, v.y, v.z); }
+
+// OutputInfo::with_tangents asks for a tangent per point: a path traced without
+// TraceOptions::tangents has none to write.
+void check_tangents(const OutputInfo& info, const GeodesicPath& path) {
+  if (info.with_tangents && path.tangents.size() != path.points.size())
+    throw std::invalid_argument("PathFormatter: tangents asked for, but a path has " + std::to_string(path.tangents.size()) +
+                                " for " + std::to_string(path.points.size()) + " points (TraceOptions::tangents)");
+}
+
 // One path as nlohmann's dump() of its object wrote it: no spaces, keys in sorted order (its
-// objects are std::maps), so "direction" < "direction_xyz" < … < "termination".
-void append_json(std::string& out, bool with_surface_points, const BatchPosition& at, const BatchJob& job,
+// objects are std::maps), so "direction" < "direction_xyz" < "end_normal" < "end_surface_bary" <
+// … < "termination",
+// and in a point "surface_xyz" < "tangent" < "xyz".
+void append_json(std::string& out, const OutputInfo& info, const BatchPosition& at, const BatchJob& job,
                  const GeodesicPath& path) {
+  check_tangents(info, path);
   TextLine line;
   line << std::string_view(at.index > 0 ? ",\n" : "\n") << std::string_view("{\"direction\":") << job.direction_index
        << std::string_view(",\"direction_xyz\":");
-  json_array(line, job.direction.x, job.direction.y, job.direction.z) << std::string_view(",\"fallback_steps\":")
-                                                                      << path.fallback_steps
-                                                                      << std::string_view(",\"length_mesh\":");
+  json_array(line, job.direction) << std::string_view(",\"end_normal\":");
+  json_array(line, path.end_normal) << std::string_view(",\"end_surface_bary\":");
+  const SurfacePoint& end = path.end_surface_point;
+  json_array(line, end.bary[0], end.bary[1], end.bary[2]) << std::string_view(",\"end_surface_face\":") << end.face.idx()
+                                                            << std::string_view(",\"end_tangent\":");
+  json_array(line, path.end_tangent) << std::string_view(",\"fallback_steps\":") << path.fallback_steps
+                                     << std::string_view(",\"length_mesh\":");
   json_number(line, path.length_mesh) << std::string_view(",\"length_surface\":");
   json_number(line, path.length_surface);
   line.append_to(out);
@@ -69,8 +86,9 @@ void append_json(std::string& out, bool with_surface_points, const BatchPosition
     json_array(line, p.point.bary[0], p.point.bary[1], p.point.bary[2]);
     if (p.crossing) line << std::string_view(",\"crossing\":true");
     line << std::string_view(",\"face\":") << p.point.face.idx();
-    if (with_surface_points) json_array(line << std::string_view(",\"surface_xyz\":"), p.surface_xyz.x, p.surface_xyz.y, p.surface_xyz.z);
-    json_array(line << std::string_view(",\"xyz\":"), p.xyz.x, p.xyz.y, p.xyz.z) << '}';
+    if (info.with_surface_points) json_array(line << std::string_view(",\"surface_xyz\":"), p.surface_xyz);
+    if (info.with_tangents) json_array(line << std::string_view(",\"tangent\":"), path.tangents[k]);
+    json_array(line << std::string_view(",\"xyz\":"), p.xyz) << '}';
     line.append_to(out);
   }
   line << std::string_view("],\"seed\":") << job.seed << std::string_view(",\"steps\":") << path.steps
@@ -78,9 +96,11 @@ void append_json(std::string& out, bool with_surface_points, const BatchPosition
   line.append_to(out);
 }
 
-// One row per point: path, seed, direction, point, face, barycentrics, xyz (, surface xyz), termination.
-void append_csv(std::string& out, bool with_surface_points, const BatchPosition& at, const BatchJob& job,
+// One row per point: path, seed, direction, point, face, barycentrics, xyz (, surface xyz),
+// termination (, tangent).
+void append_csv(std::string& out, const OutputInfo& info, const BatchPosition& at, const BatchJob& job,
                 const GeodesicPath& path) {
+  check_tangents(info, path);
   const std::string_view termination = to_string(path.termination);
   TextLine line;
   for (std::size_t k = 0; k < path.points.size(); ++k) {
@@ -88,8 +108,13 @@ void append_csv(std::string& out, bool with_surface_points, const BatchPosition&
     line << at.index << ',' << job.seed << ',' << job.direction_index << ',' << k << ',' << p.point.face.idx() << ','
          << p.point.bary[0] << ',' << p.point.bary[1] << ',' << p.point.bary[2] << ',' << p.xyz.x << ',' << p.xyz.y << ','
          << p.xyz.z;
-    if (with_surface_points) line << ',' << p.surface_xyz.x << ',' << p.surface_xyz.y << ',' << p.surface_xyz.z;
-    line << ',' << termination << '\n';
+    if (info.with_surface_points) line << ',' << p.surface_xyz.x << ',' << p.surface_xyz.y << ',' << p.surface_xyz.z;
+    line << ',' << termination;
+    if (info.with_tangents) {
+      const Vec3& t = path.tangents[k];
+      line << ',' << t.x << ',' << t.y << ',' << t.z;
+    }
+    line << '\n';
     line.append_to(out);
   }
 }
@@ -129,7 +154,8 @@ PathFormatter::PathFormatter(OutputFormat format, OutputInfo info) : format_(for
 std::string PathFormatter::head() const {
   switch (format_) {
     case OutputFormat::json: {
-      nlohmann::json fields{{"mesh", info_.mesh}, {"method", info_.method}, {"length", info_.length}, {"step", info_.step}};
+      nlohmann::json fields{{"mesh", info_.mesh}, {"method", info_.method}, {"length", nullptr}, {"step", info_.step}};
+      if (info_.length) fields["length"] = *info_.length;
       if (info_.tolerance > 0.0) fields["step"] = "auto", fields["tolerance"] = info_.tolerance;
       std::string head = fields.dump();
       head.pop_back();  // reopen the object to append the streamed "paths" array
@@ -137,7 +163,7 @@ std::string PathFormatter::head() const {
     }
     case OutputFormat::csv:
       return std::string("path,seed,direction,point,face,b0,b1,b2,x,y,z") + (info_.with_surface_points ? ",sx,sy,sz" : "") +
-             ",termination\n";
+             ",termination" + (info_.with_tangents ? ",tx,ty,tz" : "") + "\n";
     case OutputFormat::obj:
       return "# geotrace " + info_.method + " geodesics on " + info_.mesh + ": one polyline (l) per path\n";
     case OutputFormat::npy:
@@ -149,10 +175,10 @@ std::string PathFormatter::head() const {
 void PathFormatter::append(std::string& out, const BatchPosition& at, const BatchJob& job, const GeodesicPath& path) const {
   switch (format_) {
     case OutputFormat::json:
-      append_json(out, info_.with_surface_points, at, job, path);
+      append_json(out, info_, at, job, path);
       break;
     case OutputFormat::csv:
-      append_csv(out, info_.with_surface_points, at, job, path);
+      append_csv(out, info_, at, job, path);
       break;
     case OutputFormat::obj:
       append_obj(out, at, path);
@@ -166,7 +192,8 @@ std::string PathFormatter::tail() const { return format_ == OutputFormat::json ?
 
 std::string SummaryFormatter::head() {
   return "seed,direction,termination,length_mesh,length_surface,steps,end_face,end_b0,end_b1,end_b2,end_x,end_y,end_z,"
-         "message\n";
+         "message,end_tx,end_ty,end_tz,end_nx,end_ny,end_nz,end_surface_face,end_surface_b0,end_surface_b1,"
+         "end_surface_b2\n";
 }
 
 void SummaryFormatter::append(std::string& out, const BatchJob& job, const GeodesicPath& path) {
@@ -181,7 +208,11 @@ void SummaryFormatter::append(std::string& out, const BatchJob& job, const Geode
   out += path.message;  // unbounded, so not part of the line
   for (std::size_t i = message; i < out.size(); ++i)
     if (out[i] == ',' || out[i] == '\n') out[i] = ';';
-  out += '\n';
+  const Vec3 &t = path.end_tangent, &n = path.end_normal;
+  const SurfacePoint& end = path.end_surface_point;
+  line << ',' << t.x << ',' << t.y << ',' << t.z << ',' << n.x << ',' << n.y << ',' << n.z << ',' << end.face.idx() << ','
+       << end.bary[0] << ',' << end.bary[1] << ',' << end.bary[2] << '\n';
+  line.append_to(out);
 }
 
 PathWriter::PathWriter(std::ostream& out, OutputFormat format, OutputInfo info)

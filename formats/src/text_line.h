@@ -20,9 +20,9 @@ inline constexpr int kDoubleDigits = 17;
 
 class TextLine {
  public:
-  // Longest row of the writers: a CSV row (5 integers of up to 20 digits, 9 doubles of up to 24
-  // characters as "-2.2250738585072014e-308", a termination name, separators) is under 400
-  // characters, a JSON point (9 doubles of up to 25, 1 integer, the keys) under 330.
+  // Longest row of the writers: a CSV row (5 integers of up to 20 digits, 12 doubles of up to 24
+  // characters as "-2.2250738585072014e-308", a termination name, separators) is under 420
+  // characters, a JSON point (12 doubles of up to 25, 1 integer, the keys) under 420.
   static constexpr std::size_t kCapacity = 512;
 
   TextLine& operator<<(double v) { return put(std::to_chars(end_, limit(), v, std::chars_format::general, kDoubleDigits)); }

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Checksums of a fixed set of geotrace command outputs: every command, every trace format and
-# method, summaries, pictures. A refactor must leave every one byte-identical.
+# method, summaries, pictures, per-point tangents, a jobs file. A refactor must leave every one
+# byte-identical.
 #   tests/golden/cli_checksums.sh BINARY            compare with tests/golden/cli_checksums.sha256
 #   tests/golden/cli_checksums.sh BINARY --record   write that file anew
 # Floating-point results depend on the compiler and the CPU's instruction set (Embree picks its
@@ -74,6 +75,18 @@ g trace moebius.obj --seed f:3:0.3,0.3,0.4 --directions 8 --length 4 --step 0.12
 g trace moebius.obj --seed f:3:0.3,0.3,0.4 --directions 8 --length 4 --method straightest --format csv > moebius_straightest.csv
 g trace torus.obj --normals file --seed v:5 --directions 12 --length 2 --step 0.125h --summary torus_summary.csv \
   --render torus_render.png --render-width 160 --render-height 120 --render-samples 1 --quiet
+# The end state and paired jobs: a tangent per point across the Moebius strip's seam; a jobs file
+# of every seed kind, vectors and angles, lengths of their own and --length's.
+g trace moebius.obj --seed f:3:0.3,0.3,0.4 --directions 6 --length 4 --tangents --out moebius_tangents.json
+cat > jobs.txt <<'JOBS'
+# SEED DIRECTION [LENGTH]
+v:17 1,0,0 0.6
+f:40:0.2,0.3,0.5  angle:30
+e:0,1:0.25 angle:200 1.1   # an edge point
+p:0.1,0.2,0.3 0,0,1
+JOBS
+g trace "$spot" --normalize --jobs jobs.txt --length 0.8 --threads 2 --quiet --format csv --out spot_jobs.csv \
+  --summary spot_jobs_summary.csv
 g expmap torus.obj --normals file --seed v:30 --radius 0.8 --directions 24 --step 0.125h --out torus_expmap.obj
 g expmap "$spot" --seed p:0.1,0.2,0.3 --radius 0.3 --method straightest --out spot_expmap.obj
 g render "$spot" --normalize --paths spot_png1.json --width 200 --height 150 --samples 4 --out spot_render.png
@@ -82,7 +95,7 @@ g render torus.obj --normals file --paths torus_dirs.json --paths torus_angles.j
 g render moebius.obj --paths moebius.json --view 0,0,1 --width 150 --height 100 --samples 1 --threads 1 \
   --background 000000 --mesh-color 808080 --out moebius_render.png
 
-sha256sum $(ls | grep -v -e '^torus.obj$' -e '^moebius.obj$' -e '^spot.obj$' | sort) > sums
+sha256sum $(ls | grep -v -e '^torus.obj$' -e '^moebius.obj$' -e '^spot.obj$' -e '^jobs.txt$' | sort) > sums
 if [ "$record" = "--record" ]; then
   cp sums "$here/cli_checksums.sha256"
   echo "recorded $(wc -l < sums) checksums"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # geotrace trace under mpirun (a GEOTRACE_MPI build), against one process of the same binary:
 #   mpi_trace.sh BINARY same NP   every format (json, csv, obj, npy, --summary) byte-identical for
-#                                 NP ranks with --threads 1 and 2, on a closed and an open surface
+#                                 NP ranks with --threads 1 and 2, on a closed and an open surface,
+#                                 grids of seeds x directions and --jobs files, with --tangents
 #   mpi_trace.sh BINARY errors    bad input and usage errors: one "geotrace:" line, exit 1 or 2, no file,
 #                                 also when only rank 1 finds the error
 #   mpi_trace.sh BINARY killed    kill -9 of one rank mid-run (rank 1, then rank 0): mpirun fails,
@@ -14,16 +15,31 @@ mode=$2
 # --threads 2 would get one thread.
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 mpirun=(mpirun -q --oversubscribe --bind-to none)
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+work=$(mktemp -d) inputs=$(mktemp -d)
+trap 'rm -rf "$work" "$inputs"' EXIT
 cd "$work"
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 
+# Paired jobs (--jobs), read by every rank: on the sphere vertex, face and point seeds with vectors
+# and angles, some lines with their own LENGTH, the others --length's; on the Moebius band every
+# line with its own, so no --length (and the paths that cross its seam carry their normal across).
+for i in $(seq 0 119); do
+  case $((i % 3)) in
+    0) echo "v:$((i * 7 % 642)) angle:$((i * 37 % 360)) 0.$((i % 9 + 1))" ;;
+    1) echo "f:$((i * 11 % 1280)):0.2,0.3,0.5 1,$((i % 4)),0.5   # the default length" ;;
+    2) echo "p:0,0.6,0.8 angle:$i 2.$((i % 7))" ;;
+  esac
+done >"$inputs/sphere_jobs.txt"
+for i in $(seq 0 79); do echo "v:$((i * 5 % 96)) angle:$((i * 23 % 360)) $((i % 4 + 1)).5"; done >"$inputs/moebius_jobs.txt"
+
 # The batches: the seed paper's sphere (all paths reach their length) and a Moebius band (paths end
-# on its boundary), png1 at a fixed step and with automatic steps.
+# on its boundary), png1 at a fixed step and with automatic steps; then the same surfaces' jobs
+# files, with a tangent per point.
 batches=("icosphere:3 --random-seeds 12 --directions 10 --length 1.7320508 --step 0.0625h"
-         "moebius:48,0.3 --random-seeds 10 --directions 8 --length 3")
+         "moebius:48,0.3 --random-seeds 10 --directions 8 --length 3"
+         "icosphere:3 --jobs $inputs/sphere_jobs.txt --length 1.2 --step 0.0625h --tangents"
+         "moebius:48,0.3 --jobs $inputs/moebius_jobs.txt --tangents")
 
 same() {
   local np=$1
@@ -83,6 +99,13 @@ errors() {
   expect_error 2 $ok --out e.json --bogus
   expect_error 2 $ok --threads 0 --out e.json
   expect_error 2 $ok --render e.png
+  # A bad --jobs line, and --jobs with a seed option.
+  printf 'v:1 1,0,0 1\nv:1 0,0,0 1\n' >"$inputs/bad_jobs.txt"
+  expect_error 1 icosphere:2 --jobs "$inputs/bad_jobs.txt" --out e.json --summary s.csv
+  grep -q "bad_jobs.txt: line 2: direction '0,0,0': the direction is zero" <("${mpirun[@]}" -np 2 "$binary" trace \
+    icosphere:2 --jobs "$inputs/bad_jobs.txt" --out e.json 2>&1) || fail "bad jobs line: not named"
+  rm -f e.json
+  expect_error 2 icosphere:2 --jobs "$inputs/bad_jobs.txt" --seed v:1 --out e.json
   # Input only rank 1 cannot read (a node without the file): rank 0 reports rank 1's error.
   echo "v:1" >seeds.txt
   "${mpirun[@]}" -np 1 "$binary" trace icosphere:2 --seeds seeds.txt --directions 3 --length 1 --out e.json : \
@@ -94,6 +117,17 @@ errors() {
   [ -e e.json ] && fail "a seeds file rank 1 cannot read: e.json written"
   rm -f seeds.txt err.txt
   [ -n "$(ls -A)" ] && fail "a seeds file rank 1 cannot read: left $(ls -A)"
+  # The same for a jobs file.
+  echo "v:1 angle:30" >jobs.txt
+  "${mpirun[@]}" -np 1 "$binary" trace icosphere:2 --jobs jobs.txt --length 1 --out e.json : \
+    -np 1 "$binary" trace icosphere:2 --jobs elsewhere.txt --length 1 --out e.json 2>err.txt
+  got=$?
+  [ "$got" = 1 ] || fail "a jobs file rank 1 cannot read: exit $got"
+  [ "$(cat err.txt)" = "geotrace: error: elsewhere.txt: cannot read the jobs file" ] ||
+    fail "a jobs file rank 1 cannot read: stderr was: $(cat err.txt)"
+  [ -e e.json ] && fail "a jobs file rank 1 cannot read: e.json written"
+  rm -f jobs.txt err.txt
+  [ -n "$(ls -A)" ] && fail "a jobs file rank 1 cannot read: left $(ls -A)"
 }
 
 # kill -9 of rank $1 once the batch is under way.

@@ -7,6 +7,7 @@
 //   faces.npy           uint32  (N,)    its face
 //   bary.npy            float64 (N, 3)  its barycentric coordinates in that face
 //   crossing.npy        bool    (N,)    an inserted edge or vertex crossing
+//   tangents.npy        float64 (N, 3)  the unit tangent there; with OutputInfo::with_tangents only
 // Per path (P paths, in job order):
 //   offsets.npy         int64   (P + 1,) path i's points are rows offsets[i] : offsets[i + 1]
 //   seed.npy, direction.npy  int64 (P,)  the seed's and the direction's index
@@ -14,6 +15,9 @@
 //   termination.npy     uint8   (P,)    how it ended: meta.json's "termination_codes"
 //   length_mesh.npy, length_surface.npy  float64 (P,)
 //   steps.npy, fallback_steps.npy        int64 (P,)
+//   end_tangent.npy, end_normal.npy      float64 (P, 3)  the frame at the last point (GeodesicPath)
+//   end_surface_face.npy  uint32 (P,), end_surface_bary.npy  float64 (P, 3)  the end as a start point
+//                       (GeodesicPath::end_surface_point: png1's last M-hat point, not its foot on M)
 // and messages.jsonl (one {"path": i, "message": ...} line per path that has a message) and
 // meta.json (mesh, method, length, step, counts, the termination codes, every array's dtype and
 // shape). Together they carry everything the JSON output does.
@@ -35,7 +39,8 @@ namespace geotrace {
 // makes, also on processes that do not write the folder (geotrace trace under MPI).
 class NpyFormatter {
  public:
-  explicit NpyFormatter(bool with_surface_points) : with_surface_points_(with_surface_points) {}
+  explicit NpyFormatter(bool with_surface_points, bool with_tangents = false)
+      : with_surface_points_(with_surface_points), with_tangents_(with_tangents) {}
   static std::size_t buffers();  // one per file
   // One path's rows appended to bytes[0 .. buffers()); its offset is at.first_point. Thread-safe.
   void format(std::span<std::string> bytes, const BatchPosition& at, const BatchJob& job, const GeodesicPath& path) const;
@@ -44,7 +49,7 @@ class NpyFormatter {
   static void shift_offsets(std::span<std::string> bytes, std::size_t points);
 
  private:
-  bool with_surface_points_;
+  bool with_surface_points_, with_tangents_;
 };
 
 class NpyWriter {

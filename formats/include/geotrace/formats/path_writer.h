@@ -5,6 +5,7 @@
 #include <array>
 #include <cstddef>
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,9 +41,15 @@ struct TracedPath {
 
 struct OutputInfo {
   std::string mesh, method;
-  double length = 0.0, step = 0.0;
+  // The arc length of every path; nullopt when the paths have lengths of their own and no common
+  // one (geotrace trace --jobs, every line with its LENGTH): written null.
+  std::optional<double> length = 0.0;
+  double step = 0.0;
   bool with_surface_points = true;  // false for flat methods: surface_xyz is left out
   double tolerance = 0.0;           // > 0: automatic steps at this tolerance ("step" is then written "auto")
+  // The paths carry a tangent per point (TraceOptions::tangents): JSON's "tangent" per point,
+  // CSV's tx,ty,tz columns, npy's tangents.npy. The end tangent and normal are always written.
+  bool with_tangents = false;
 };
 
 // The text of a paths document, one path at a time and each independently of the others (its
@@ -67,8 +74,8 @@ class PathFormatter {
 void append_obj_vertices(std::string& out, const GeodesicPath& path);
 void append_obj_polyline(std::string& out, std::size_t first_point, std::size_t points);
 
-// The summary CSV (one row per path: where it started, how it ended, its lengths and end
-// point), formatted like PathFormatter.
+// The summary CSV (one row per path: where it started, how it ended, its lengths, end point,
+// message, then its end tangent and end normal), formatted like PathFormatter.
 struct SummaryFormatter {
   static std::string head();
   static void append(std::string& out, const BatchJob& job, const GeodesicPath& path);
@@ -88,7 +95,7 @@ class PathWriter {
   std::string text_;
 };
 
-// One CSV row per path: where it started, how it ended, its lengths and end point.
+// One CSV row per path: where it started, how it ended, its lengths, end point and end frame.
 class SummaryWriter {
  public:
   explicit SummaryWriter(std::ostream& out);
