@@ -43,5 +43,9 @@ if(GEOTRACE_BUILD_TESTS)
     add_test(NAME python_example COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/trace_sphere.py
              --out ${PROJECT_BINARY_DIR}/python/example)
     set_tests_properties(python_example PROPERTIES ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+    add_test(NAME python_example_polygon
+             COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/geodesic_polygon.py
+                     --out ${PROJECT_BINARY_DIR}/python/example_polygon --geotrace $<TARGET_FILE:geotrace>)
+    set_tests_properties(python_example_polygon PROPERTIES ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
   endif()
 endif()

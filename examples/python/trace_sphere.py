@@ -41,7 +41,7 @@ def main():
     print(model, "h = %.4f" % model.mean_edge_length)
 
     seed = 1000
-    paths = model.trace([seed], length=np.pi / 2, n_directions=100)  # png1, steps of h/16
+    paths = model.trace([seed], length=np.pi / 2, n_directions=100)  # png1, automatic steps (the default)
     worst = 0.0
     for path in paths:
         normal = np.cross(V[seed], path.direction_xyz)

@@ -4,7 +4,9 @@ import json
 from . import _geotrace
 from ._paths import Paths
 
-_DEFAULT_STEP = "0.0625h"
+# The one default step of the library, the program and this module: error-controlled, with the
+# library's default tolerance (1e-4 h).
+_DEFAULT_STEP = "auto"
 
 
 class Model:
@@ -53,29 +55,39 @@ class Model:
         """h, the unit of lengths written "…h"."""
         return self._core.mean_edge_length
 
-    def trace(self, seeds, length, directions=None, n_directions=None, angles=None,
-              step=_DEFAULT_STEP, method="png1", threads=0, tolerance=None, adaptive=False,
-              projection="normal"):
+    def trace(self, seeds, length, directions=None, n_directions=None, angles=None, step=None,
+              method="png1", threads=0, tolerance=None, adaptive=False, projection="normal",
+              pairs=False, tangents=False):
         """Traces every seed in every direction: path i is seed i // d in direction i % d
-        (d directions per seed), the order and numbering of `geotrace trace`.
+        (d directions per seed), the order and numbering of `geotrace trace`; with pairs=True
+        path i is seed i in direction i (directions or angles, as many as seeds).
 
         seeds: vertex ids (an int array or one int), seed strings ("v:3", "f:F:B0,B1,B2",
-        "e:V0,V1:T", "p:X,Y,Z") or (k, 3) points (their closest mesh points).
+        "e:V0,V1:T", "p:X,Y,Z"), (k, 3) points (their closest mesh points), or a tuple
+        (faces, bary) of (k,) face ids and (k, 3) barycentrics, the form of Paths' points and
+        ends: m.trace((p.end_surface_face, p.end_surface_bary), L, directions=p.end_tangent, pairs=True)
+        continues every path of p.
         Exactly one of directions ((d, 3) vectors, projected into the tangent plane at each
         seed), n_directions (d evenly spaced angles) or angles (degrees from the reference
-        direction). step: "0.0625h" (a multiple of the mean edge length h), an absolute length,
-        or "auto" (error-controlled, with tolerance, default "0.0001h"). method: "png1" or
-        "straightest". threads: 0 for all cores; the result is the same for any count.
+        direction). length: one arc length for every path, or a 1-D array of one per path (in
+        path order). step: None, the default, is "auto" (error-controlled, with tolerance,
+        default "0.0001h"), or "0.0625h" with adaptive=True, as on the command line; else
+        "0.0625h" (a multiple of the mean edge length h), an absolute length, or "auto".
+        method: "png1" or "straightest". threads: 0 for all cores; the result is the same for any
+        count. tangents: also the unit tangent at every point (Paths.tangents).
         Returns Paths. Ctrl-C stops a long batch with KeyboardInterrupt.
         """
-        return Paths(self._core.trace(seeds, float(length), directions, n_directions, angles,
-                                      step, tolerance, adaptive, method, projection, int(threads)))
+        return Paths(self._core.trace(seeds, length, directions, n_directions, angles, step, tolerance,
+                                      bool(adaptive), method, projection, int(threads), bool(pairs),
+                                      bool(tangents)))
 
     def expmap(self, seed, radius, n_directions=60, step=_DEFAULT_STEP, method="png1",
                tolerance=None):
-        """The exponential map at one seed (a vertex id, a seed string or a 3D point): an
-        (n_vertices, 2) float array of geodesic polar coordinates rho (cos theta, sin theta),
-        NaN for vertices outside the disc of `radius` or where rays cross (docs/mathematics.md §7).
+        """The exponential map at one seed (a vertex id, a seed string, a 3D point or one
+        (face, bary)): an (n_vertices, 2) float array of geodesic polar coordinates
+        rho (cos theta, sin theta), NaN for vertices outside the disc of `radius` or where rays
+        cross (docs/mathematics.md §7). step: "auto" (the default; the rays sampled every h/16)
+        or a fixed step, also the sample spacing.
         """
         return self._core.expmap(seed, float(radius), int(n_directions), step, tolerance, method)
 

@@ -20,12 +20,14 @@ class GeodesicTracer:
     As in potpourri3d, direction_xyz is projected into the tangent plane at the start (here
     M-hat's) and the norm of that projection is the length traced; a trace stops at the
     boundary; the result is an (N, 3) float64 array of positions on the mesh, the start first.
-    max_iterations cuts the path after that many edge crossings (png1) or faces (straightest).
-    step is png1's step (default h/16). Unlike potpourri3d, F may be non-manifold only with
-    split_nonmanifold=True, may be non-orientable, and bad input raises ValueError.
+    max_iterations cuts the path after that many edge crossings (png1: at its point on the k-th
+    edge crossed) or faces (straightest). step is png1's step: "auto" (the default,
+    error-controlled, as everywhere in geotrace), a multiple of h ("0.0625h") or an absolute
+    length. Unlike potpourri3d, F may be non-manifold only with split_nonmanifold=True, may be
+    non-orientable, and bad input raises ValueError.
     """
 
-    def __init__(self, V, F, method="png1", step="0.0625h", **model_options):
+    def __init__(self, V, F, method="png1", step="auto", **model_options):
         self.model = Model(V, F, **model_options)
         self.method, self.step = method, step
 

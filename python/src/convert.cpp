@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "geotrace/engine/names.h"
+#include "geotrace/engine/trace.h"
 #include "geotrace/mesh/build.h"
 #include "geotrace/mesh/errors.h"
 #include "geotrace/mesh/format.h"
@@ -147,6 +148,61 @@ std::vector<Seed> seeds(const py::handle& object) {
   return out;
 }
 
+std::uint32_t face_id(const Model& model, std::int64_t f, const char* name) {
+  if (f < 0 || f > std::numeric_limits<std::uint32_t>::max())
+    throw InputError(std::string(name) + " " + std::to_string(f) + " out of range (the mesh has " +
+                     std::to_string(model.mesh().face_count()) + " faces)");
+  return std::uint32_t(f);
+}
+
+namespace {
+
+// The form (faces, bary): a tuple of two whose second item is 2-D, or an integer and a (3,) row.
+// Tuples of vertex ids, seed strings or points never look like it: their second item is a
+// number, a string or one point.
+bool is_face_form(const py::handle& object) {
+  if (!py::isinstance<py::tuple>(object) || py::len(object) != 2) return false;
+  const auto pair = py::reinterpret_borrow<py::tuple>(object);
+  const py::array bary = py::array::ensure(pair[1]);
+  if (!bary) return false;
+  if (bary.ndim() == 2) return true;
+  const py::array face = py::array::ensure(pair[0]);
+  return face && face.ndim() == 0 && is_integer_kind(kind_of(face)) && bary.ndim() == 1;
+}
+
+Starts face_starts(const Model& model, const py::tuple& pair) {
+  const std::vector<std::int64_t> faces = integer_ids(pair[0], "seeds: faces");
+  const Rows bary = float_rows(pair[1], "seeds: bary", true);
+  if (std::size_t(bary.shape(0)) != faces.size())
+    throw InputError("seeds: " + std::to_string(faces.size()) + " faces but " + std::to_string(bary.shape(0)) +
+                     " barycentric rows");
+  if (faces.empty()) throw InputError("seeds: no seeds given");
+  Starts out;
+  const std::span<const Vec3> rows = as_vec3(bary);
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    const std::string name = "seeds[" + std::to_string(i) + "]";
+    try {
+      out.points.push_back(face_point(model, face_id(model, faces[i], "face"), {rows[i].x, rows[i].y, rows[i].z}));
+    } catch (const InputError& e) {
+      throw InputError(name + ": " + e.what());
+    }
+    out.names.push_back(name);
+  }
+  return out;
+}
+
+}  // namespace
+
+Starts starts(const Model& model, const py::handle& object) {
+  if (is_face_form(object)) return face_starts(model, py::reinterpret_borrow<py::tuple>(object));
+  Starts out;
+  for (const Seed& s : seeds(object)) {
+    out.points.push_back(resolve_seed(model, s));
+    out.names.push_back("seed '" + s.text + "'");
+  }
+  return out;
+}
+
 DirectionSet directions(const py::handle& vectors, const py::handle& count, const py::handle& angles) {
   if (int(!vectors.is_none()) + int(!count.is_none()) + int(!angles.is_none()) != 1)
     throw InputError("give exactly one of directions, n_directions or angles");
@@ -197,8 +253,41 @@ Length length_argument(const py::handle& object, const char* name) {
   return *length;
 }
 
-void set_step(TraceOptions& options, const py::handle& step, const py::handle& tolerance) {
-  if (py::isinstance<py::str>(step) && step.cast<std::string>() == "auto") {
+Lengths lengths(const py::handle& object) {
+  if (py::isinstance<py::bool_>(object)) throw InputError("length must be a number or a 1-D array of numbers");
+  if (py::isinstance<py::float_>(object) || py::isinstance<py::int_>(object)) return {object.cast<double>(), {}};
+  const py::array any = any_array(object, "length");
+  const char kind = kind_of(any);
+  if (!(kind == 'f' || is_integer_kind(kind)))
+    throw InputError("length: expected numbers, got an array of dtype " + std::string(py::str(any.dtype())));
+  const auto values = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(any);
+  if (values.ndim() == 0) return {values.data()[0], {}};
+  if (values.ndim() != 1)
+    throw InputError("length: expected a number or a 1-D array of one per path, got shape " + shape_text(values));
+  if (values.size() == 0) throw InputError("length: no lengths given");
+  return {0.0, std::vector<double>(values.data(), values.data() + values.size())};
+}
+
+void check_lengths(const Model& model, Method method, const TraceOptions& options, const Lengths& lengths,
+                   std::size_t paths) {
+  if (lengths.per_path.empty()) return;
+  if (lengths.per_path.size() != paths)
+    throw InputError("length: " + std::to_string(lengths.per_path.size()) + " lengths for " + std::to_string(paths) +
+                     " paths (one per path)");
+  for (std::size_t i = 0; i < paths; ++i) {
+    try {
+      check_trace_length(model, method, options, lengths.per_path[i]);
+    } catch (const InputError& e) {
+      throw InputError("length[" + std::to_string(i) + "]: " + e.what());
+    }
+  }
+}
+
+void set_step(TraceOptions& options, const py::handle& step, const py::handle& tolerance, bool adaptive) {
+  if (step.is_none()) {
+    options.control = adaptive ? StepControl::fixed : StepControl::automatic;
+    options.step = TraceOptions{}.step;
+  } else if (py::isinstance<py::str>(step) && step.cast<std::string>() == "auto") {
     options.control = StepControl::automatic;
   } else {
     options.control = StepControl::fixed;

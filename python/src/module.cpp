@@ -14,6 +14,7 @@
 #include <optional>
 
 #include "convert.h"
+#include "geotrace/engine/directions.h"
 #include "geotrace/engine/expmap.h"
 #include "geotrace/engine/trace.h"
 #include "geotrace/formats/info.h"
@@ -75,7 +76,7 @@ Method method_argument(const std::string& name) {
 TraceOptions trace_options(const py::handle& step, const py::handle& tolerance, bool adaptive,
                            const std::string& projection) {
   TraceOptions options;
-  set_step(options, step, tolerance);
+  set_step(options, step, tolerance, adaptive);
   options.adaptive = adaptive;
   const std::optional<Projection> p = parse_enum<Projection>(projection);
   if (!p) throw InputError("projection '" + projection + "': expected normal or parametric");
@@ -83,43 +84,98 @@ TraceOptions trace_options(const py::handle& step, const py::handle& tolerance, 
   return options;
 }
 
-std::vector<SurfacePoint> resolved(const Model& model, const std::vector<Seed>& seeds) {
-  std::vector<SurfacePoint> starts;
-  starts.reserve(seeds.size());
-  for (const Seed& s : seeds) starts.push_back(resolve_seed(model, s));
-  return starts;
+// Job i of pairs: start i in direction i of the set's vectors or angles, seed and direction
+// labels i (as `geotrace trace --jobs` numbers its lines); each direction made tangent like
+// JobGrid's, so that a pair traces what the grid traces for that seed and direction.
+std::vector<BatchJob> paired_jobs(const Model& model, const Starts& starts, const DirectionSet& set) {
+  if (set.evenly > 0) throw InputError("pairs=True takes directions or angles, one per seed, not n_directions");
+  const std::size_t k = set.size();
+  if (k != starts.size())
+    throw InputError("pairs=True: " + std::to_string(starts.size()) + " seeds but " + std::to_string(k) + " " +
+                     (set.vectors.empty() ? "angles" : "directions") + ": give one per seed");
+  std::vector<BatchJob> jobs(k);
+  for (std::size_t i = 0; i < k; ++i) {
+    BatchJob& j = jobs[i];
+    j.start = starts.points[i];
+    j.seed = j.direction_index = i;
+    const Vec3 v = set.vectors.empty() ? direction_at_angle(model, j.start, set.angles[i]) : set.vectors[i];
+    const std::optional<Vec3> d = tangent_direction(model, j.start, v);
+    if (!d)
+      throw InputError(starts.names[i] + ": directions[" + std::to_string(i) +
+                       "] is parallel to the surface normal there");
+    j.direction = *d;
+  }
+  return jobs;
 }
 
-py::dict trace(const ModelPtr& model, const py::handle& seed_arg, double length, const py::handle& vectors,
-               const py::handle& count, const py::handle& angles, const py::handle& step, const py::handle& tolerance,
-               bool adaptive, const std::string& method, const std::string& projection, int threads) {
-  const std::vector<Seed> seeds = python::seeds(seed_arg);
+py::dict trace(const ModelPtr& model, const py::handle& seed_arg, const py::handle& length_arg,
+               const py::handle& vectors, const py::handle& count, const py::handle& angles, const py::handle& step,
+               const py::handle& tolerance, bool adaptive, const std::string& method, const std::string& projection,
+               int threads, bool pairs, bool tangents) {
+  const Starts starts = python::starts(*model, seed_arg);
   DirectionSet set = directions(vectors, count, angles);
   if (threads < 0) throw InputError("threads must be 0 (all cores) or positive, got " + std::to_string(threads));
+  const Lengths lengths = python::lengths(length_arg);
   BatchOptions options{.method = method_argument(method), .trace = trace_options(step, tolerance, adaptive, projection),
                        .threads = threads};
-  options.trace.length = length;
+  options.trace.tangents = tangents;
+  const std::vector<BatchJob> paired = pairs ? paired_jobs(*model, starts, set) : std::vector<BatchJob>{};
+  const std::size_t paths = pairs ? paired.size() : starts.size() * set.size();
+  check_lengths(*model, options.method, options.trace, lengths, paths);
+  options.trace.length = lengths.per_path.empty() ? lengths.each : lengths.per_path[0];
   check_trace_options(*model, options.method, options.trace);
-  const JobGrid jobs(*model, resolved(*model, seeds), std::move(set));
-  if (const std::optional<NormalDirection> parallel = jobs.normal_direction())
-    throw InputError("seed '" + seeds[parallel->seed].text + "': directions[" + std::to_string(parallel->vector) +
-                     "] is parallel to the surface normal there");
-  py::dict arrays = trace_to_arrays(*model, jobs, options);
+  const auto with_length = [&](BatchJob j, std::size_t i) {
+    if (!lengths.per_path.empty()) j.length = lengths.per_path[i];
+    return j;
+  };
+  py::dict arrays;
+  if (pairs) {
+    arrays = trace_to_arrays(*model, paths, [&](std::size_t i) { return with_length(paired[i], i); }, options);
+  } else {
+    const JobGrid grid(*model, starts.points, std::move(set));
+    if (const std::optional<NormalDirection> parallel = grid.normal_direction())
+      throw InputError(starts.names[parallel->seed] + ": directions[" + std::to_string(parallel->vector) +
+                       "] is parallel to the surface normal there");
+    arrays = trace_to_arrays(*model, paths, [&](std::size_t i) { return with_length(grid(i), i); }, options);
+  }
   const double h = model->mean_edge_length();
   const bool automatic = options.method == Method::png1 && options.trace.control == StepControl::automatic;
   arrays["mesh"] = model->path();
   arrays["method"] = to_string(options.method);
-  arrays["length"] = length;
+  arrays["length"] = lengths.per_path.empty() ? py::object(py::float_(lengths.each)) : py::object(py::none());
   arrays["step"] = automatic ? py::object(py::str("auto")) : py::object(py::float_(options.trace.step.length(h)));
   arrays["tolerance"] = automatic ? py::object(py::float_(options.trace.tolerance.length(h))) : py::object(py::none());
   return arrays;
 }
 
-// One seed: a vertex id, a seed string or a point.
+// Vectors carried from the start frames to the end frames: row i by geotrace::transport() with
+// path i's frames, so that Python's transport is the library's, bit for bit.
+py::array transport_rows(const py::handle& start_tangent, const py::handle& start_normal, const py::handle& end_tangent,
+                         const py::handle& end_normal, const py::handle& vectors) {
+  const Rows st = float_rows(start_tangent, "start_tangent"), sn = float_rows(start_normal, "start_normal"),
+             et = float_rows(end_tangent, "end_tangent"), en = float_rows(end_normal, "end_normal");
+  const Rows v = float_rows(vectors, "vectors");
+  const py::ssize_t n = st.shape(0);
+  if (v.shape(0) != n)
+    throw InputError("vectors: " + std::to_string(v.shape(0)) + " vectors for " + std::to_string(n) +
+                     " paths (one per path)");
+  if (sn.shape(0) != n || et.shape(0) != n || en.shape(0) != n) throw InputError("transport: frames of unequal counts");
+  const std::span<const Vec3> a = as_vec3(st), b = as_vec3(sn), c = as_vec3(et), d = as_vec3(en), x = as_vec3(v);
+  Rows out({n, py::ssize_t(3)});
+  auto* w = reinterpret_cast<Vec3*>(out.mutable_data());
+  GeodesicPath frames;
+  for (std::size_t i = 0; i < std::size_t(n); ++i) {
+    frames.start_tangent = a[i], frames.start_normal = b[i], frames.end_tangent = c[i], frames.end_normal = d[i];
+    w[i] = geotrace::transport(frames, x[i]);
+  }
+  return out;
+}
+
+// One seed: a vertex id, a seed string, a point or one (face, bary).
 SurfacePoint one_seed(const Model& model, const py::handle& seed) {
-  const std::vector<Seed> s = seeds(seed);
+  const Starts s = starts(model, seed);
   if (s.size() != 1) throw InputError("seed: expected one seed, got " + std::to_string(s.size()));
-  return resolve_seed(model, s[0]);
+  return s.points[0];
 }
 
 py::array expmap(const ModelPtr& model, const py::handle& seed, double radius, int n_directions, const py::handle& step,
@@ -138,15 +194,6 @@ py::array expmap(const ModelPtr& model, const py::handle& seed, double radius, i
     for (int k = 0; k < 2; ++k)
       w(py::ssize_t(v), k) = map.uv[v] ? (*map.uv[v])[std::size_t(k)] : std::numeric_limits<double>::quiet_NaN();
   return uv;
-}
-
-// A Python face id as face_point takes it: ids that do not fit in 32 bits (negative ones too) are
-// out of range of any mesh, the rest face_point checks against the model. `name` names it.
-std::uint32_t face_id(const Model& model, std::int64_t f, const char* name) {
-  if (f < 0 || f > std::numeric_limits<std::uint32_t>::max())
-    throw InputError(std::string(name) + " " + std::to_string(f) + " out of range (the mesh has " +
-                     std::to_string(model.mesh().face_count()) + " faces)");
-  return std::uint32_t(f);
 }
 
 py::tuple evaluate(const ModelPtr& model, const py::handle& faces, const py::handle& bary) {
@@ -177,7 +224,8 @@ py::tuple evaluate(const ModelPtr& model, const py::handle& faces, const py::han
 
 // potpourri3d's tracing convention (python/geotrace/_tracer.py): the length is the norm of the
 // direction's tangent part at the start; the path is the polyline on M, cut after
-// `max_iterations` edge crossings (png1) or faces (straightest: its step guard).
+// `max_iterations` edge crossings (png1: at the point on the k-th edge it crosses) or faces
+// (straightest: its step guard).
 py::array trace_polyline(const ModelPtr& model, const SurfacePoint& start, const py::handle& direction_arg,
                          const py::handle& max_iterations, const std::string& method, const py::handle& step) {
   const Vec3 direction = as_vec3(float_rows(direction_arg, "direction_xyz", true))[0];
@@ -201,10 +249,13 @@ py::array trace_polyline(const ModelPtr& model, const SurfacePoint& start, const
     py::gil_scoped_release free;
     path = geotrace::trace(*model, m, start, direction, options);
   }
+  // An edge crossing: a point after the start that the next point leaves for another face (the
+  // crossing is labelled with the face it leaves). Not PathPoint::crossing: automatic steps end on
+  // the edges they cross, as step points, and a fixed step may end on one too.
   std::size_t end = path.points.size(), crossed = 0;
   if (cut && m == Method::png1)
-    for (std::size_t i = 0; i < path.points.size(); ++i)
-      if (path.points[i].crossing && ++crossed == *cut) {
+    for (std::size_t i = 1; i + 1 < path.points.size(); ++i)
+      if (path.points[i + 1].point.face != path.points[i].point.face && ++crossed == *cut) {
         end = i + 1;
         break;
       }
@@ -239,7 +290,7 @@ void bind_model(py::module_& m) {
       .def_property_readonly("mean_edge_length", &Model::mean_edge_length)
       .def_property_readonly("path", &Model::path)
       .def("trace", &trace, "seeds"_a, "length"_a, "directions"_a, "n_directions"_a, "angles"_a, "step"_a,
-           "tolerance"_a, "adaptive"_a, "method"_a, "projection"_a, "threads"_a)
+           "tolerance"_a, "adaptive"_a, "method"_a, "projection"_a, "threads"_a, "pairs"_a, "tangents"_a)
       .def("expmap", &expmap, "seed"_a, "radius"_a, "n_directions"_a, "step"_a, "tolerance"_a, "method"_a)
       .def("eval", &evaluate, "faces"_a, "bary"_a)
       .def(
@@ -283,4 +334,7 @@ PYBIND11_MODULE(_geotrace, m) {
     }
   });
   geotrace::python::bind_model(m);
+  using namespace pybind11::literals;
+  m.def("transport", &geotrace::python::transport_rows, "start_tangent"_a, "start_normal"_a, "end_tangent"_a,
+        "end_normal"_a, "vectors"_a);
 }

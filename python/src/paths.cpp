@@ -11,6 +11,7 @@
 #include <new>
 #include <chrono>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -116,13 +117,20 @@ class Column {
 
 // The columns, filled in job order by the batch's serial stage.
 struct Columns {
-  Column<double> points, surface_points, bary, direction_xyz, length_mesh, length_surface;
-  Column<std::int64_t> faces, offsets, seed, direction, steps, fallback_steps;
+  Column<double> points, surface_points, bary, tangents, direction_xyz, length, start_tangent, start_normal,
+      end_tangent, end_normal, end_surface_bary, length_mesh, length_surface;
+  Column<std::int64_t> faces, offsets, seed, direction, end_surface_face, steps, fallback_steps;
   Column<bool> crossing;
   Column<std::uint8_t> termination;
   std::vector<std::string> message;
+  double default_length;  // a job's length when its own is 0 (BatchJob::length)
+  bool with_tangents;
 
-  Columns() { offsets.push_back(0); }
+  explicit Columns(const TraceOptions& options) : default_length(options.length), with_tangents(options.tangents) {
+    offsets.push_back(0);
+  }
+
+  static void put(double* to, const Vec3& v) { to[0] = v.x, to[1] = v.y, to[2] = v.z; }
 
   void add(const BatchJob& job, const GeodesicPath& path) {
     const std::size_t n = path.points.size();
@@ -139,11 +147,23 @@ struct Columns {
       face[i] = std::int64_t(q.point.face.idx());
       cross[i] = q.crossing;
     }
+    if (with_tangents) {
+      if (path.tangents.size() != n) throw std::logic_error("a path without one tangent per point");
+      double* t = tangents.extend(3 * n);
+      for (std::size_t i = 0; i < n; ++i) put(t + 3 * i, path.tangents[i]);
+    }
     offsets.push_back(std::int64_t(faces.size()));
     seed.push_back(std::int64_t(job.seed));
     direction.push_back(std::int64_t(job.direction_index));
-    double* d = direction_xyz.extend(3);
-    d[0] = job.direction.x, d[1] = job.direction.y, d[2] = job.direction.z;
+    put(direction_xyz.extend(3), job.direction);
+    length.push_back(job.length != 0.0 ? job.length : default_length);
+    put(start_tangent.extend(3), path.start_tangent);
+    put(start_normal.extend(3), path.start_normal);
+    put(end_tangent.extend(3), path.end_tangent);
+    put(end_normal.extend(3), path.end_normal);
+    end_surface_face.push_back(std::int64_t(path.end_surface_point.face.idx()));
+    double* e = end_surface_bary.extend(3);
+    for (std::size_t k = 0; k < 3; ++k) e[k] = path.end_surface_point.bary[k];
     termination.push_back(std::uint8_t(path.termination));
     length_mesh.push_back(path.length_mesh);
     length_surface.push_back(path.length_surface);
@@ -161,10 +181,18 @@ py::dict arrays_of(Columns& c) {
   d["faces"] = c.faces.release({points});
   d["bary"] = c.bary.release({points, 3});
   d["crossing"] = c.crossing.release({points}, py::dtype("bool"));
+  if (c.with_tangents) d["tangents"] = c.tangents.release({points, 3});
   d["offsets"] = c.offsets.release({paths + 1});
   d["seed"] = c.seed.release({paths});
   d["direction"] = c.direction.release({paths});
   d["direction_xyz"] = c.direction_xyz.release({paths, 3});
+  d["path_length"] = c.length.release({paths});
+  d["start_tangent"] = c.start_tangent.release({paths, 3});
+  d["start_normal"] = c.start_normal.release({paths, 3});
+  d["end_tangent"] = c.end_tangent.release({paths, 3});
+  d["end_normal"] = c.end_normal.release({paths, 3});
+  d["end_surface_face"] = c.end_surface_face.release({paths});
+  d["end_surface_bary"] = c.end_surface_bary.release({paths, 3});
   d["termination_code"] = c.termination.release({paths});
   d["length_mesh"] = c.length_mesh.release({paths});
   d["length_surface"] = c.length_surface.release({paths});
@@ -188,20 +216,21 @@ std::size_t next_slab(std::size_t slab, double seconds) {
 
 }  // namespace
 
-py::dict trace_to_arrays(const Model& model, const JobGrid& jobs, const BatchOptions& options) {
-  Columns columns;
+py::dict trace_to_arrays(const Model& model, std::size_t count, const std::function<BatchJob(std::size_t)>& job,
+                         const BatchOptions& options) {
+  Columns columns(options.trace);
   std::size_t slab = kFirstSlab;
-  for (std::size_t first = 0; first < jobs.size();) {
-    const std::size_t count = std::min(slab, jobs.size() - first);
+  for (std::size_t first = 0; first < count;) {
+    const std::size_t n = std::min(slab, count - first);
     const auto start = std::chrono::steady_clock::now();
     {
       py::gil_scoped_release free;
       trace_batch(
-          model, count, [&](std::size_t i) { return jobs(first + i); }, options,
-          [&](std::size_t, const BatchJob& job, GeodesicPath&& path) { columns.add(job, path); });
+          model, n, [&](std::size_t i) { return job(first + i); }, options,
+          [&](std::size_t, const BatchJob& j, GeodesicPath&& path) { columns.add(j, path); });
     }
     if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-    first += count;
+    first += n;
     slab = next_slab(slab, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
   return arrays_of(columns);

@@ -1,11 +1,12 @@
-"""Model.trace and Model.info give exactly what `geotrace trace` and `geotrace info --json` write
-for the same arguments: same paths in the same order, every number equal (JSON's numbers are
-shortest round-trip decimals, so parsing them gives the very doubles)."""
+"""Model.trace, Model.expmap and Model.info give exactly what `geotrace trace`, `geotrace expmap`
+and `geotrace info --json` write for the same arguments: same paths in the same order, every
+number equal (JSON's numbers are shortest round-trip decimals, so parsing them gives the very
+doubles; the expmap OBJ writes 17 significant digits, which round-trip too)."""
 import numpy as np
 import pytest
 
 import geotrace
-from conftest import SPOT, cli_json
+from conftest import SPOT, cli_json, run_cli
 
 
 def assert_same_as_json(paths, doc, with_surface=True):
@@ -25,6 +26,11 @@ def assert_same_as_json(paths, doc, with_surface=True):
         assert q.faces.tolist() == [x["face"] for x in pts]
         assert q.bary.tolist() == [x["bary"] for x in pts]
         assert q.crossing.tolist() == [bool(x.get("crossing", False)) for x in pts]
+        assert q.end_tangent.tolist() == p["end_tangent"] and q.end_normal.tolist() == p["end_normal"]
+        if q.tangents is not None:
+            assert q.tangents.tolist() == [x["tangent"] for x in pts]
+        else:
+            assert not any("tangent" in x for x in pts)
 
 
 @pytest.mark.parametrize("step", ["0.0625h", "0.25h", "auto"])
@@ -51,14 +57,14 @@ def test_every_seed_kind_and_vector_directions(binary):
     for d in dirs:
         args += ["--dir", ",".join(map(repr, d))]
     doc = cli_json(binary, *args)
-    assert_same_as_json(m.trace(seeds, length=0.3, directions=np.array(dirs)), doc)
+    assert_same_as_json(m.trace(seeds, length=0.3, directions=np.array(dirs), step="0.0625h"), doc)
 
 
 def test_point_seeds_as_array_and_angles(binary):
     m = geotrace.Model.load(SPOT)
     doc = cli_json(binary, "trace", SPOT, "--seed", "p:0.1,0.2,0.3", "--angle", 10, "--angle", 200.5, "--length", 0.3,
                    "--step", "0.0625h", "--quiet")
-    assert_same_as_json(m.trace(np.array([[0.1, 0.2, 0.3]]), length=0.3, angles=[10, 200.5]), doc)
+    assert_same_as_json(m.trace(np.array([[0.1, 0.2, 0.3]]), length=0.3, angles=[10, 200.5], step="0.0625h"), doc)
 
 
 def test_straightest(binary):
@@ -96,3 +102,68 @@ def test_threads_do_not_change_the_result():
     b = m.trace(np.arange(0, 800, 40), length=1.0, n_directions=12, threads=2)
     for name in ("points", "surface_points", "faces", "bary", "crossing", "offsets", "length_mesh", "steps"):
         assert np.array_equal(getattr(a, name), getattr(b, name)), name
+
+
+SEEDS = ["v:3", "f:12:0.2,0.3,0.5", "e:0,1:0.25", "p:0.1,0.2,0.3", "v:400"]
+DIRS = [[1.0, 0.0, 0.0], [0.0, 0.3, -1.0], [-0.2, 1.0, 0.5]]
+
+
+def test_default_arguments_trace_the_programs_paths(binary):
+    # One default everywhere: neither side names a step, a tolerance or a method.
+    args = ["trace", SPOT, "--length", 0.7, "--quiet"]
+    for s in SEEDS:
+        args += ["--seed", s]
+    for d in DIRS:
+        args += ["--dir", ",".join(map(repr, d))]
+    doc = cli_json(binary, *args)
+    paths = geotrace.Model.load(SPOT).trace(SEEDS, 0.7, directions=DIRS)
+    assert doc["step"] == "auto" and paths.step == "auto"
+    assert paths.tolerance == doc["tolerance"] == 1e-4 * geotrace.Model.load(SPOT).mean_edge_length
+    assert_same_as_json(paths, doc)
+
+
+def test_default_expmap_is_the_programs(binary, tmp_path):
+    m = geotrace.Model.load(SPOT)
+    out = tmp_path / "expmap.obj"
+    run_cli(binary, "expmap", SPOT, "--seed", "v:100", "--radius", 0.5, "--out", out)
+    vt = [[float(x) for x in line.split()[1:]] for line in out.read_text().splitlines() if line.startswith("vt ")]
+    uv = m.expmap(100, 0.5)
+    inside = ~np.isnan(uv[:, 0])
+    assert inside.sum() > 20
+    assert uv[inside].tolist() == vt
+    assert np.array_equal(uv, m.expmap(100, 0.5, step="auto"), equal_nan=True)
+    assert not np.array_equal(uv, m.expmap(100, 0.5, step="0.0625h"), equal_nan=True)
+
+
+def test_adaptive_alone_steps_like_the_programs_adaptive(binary):
+    # adaptive=True without a step: h/16 to adapt, as `geotrace trace --adaptive` without --step.
+    doc = cli_json(binary, "trace", SPOT, "--seed", "v:3", "--directions", 4, "--length", 0.5, "--adaptive", "--quiet")
+    paths = geotrace.Model.load(SPOT).trace(3, 0.5, n_directions=4, adaptive=True)
+    assert paths.step == doc["step"] == 0.0625 * geotrace.Model.load(SPOT).mean_edge_length
+    assert_same_as_json(paths, doc)
+
+
+@pytest.mark.parametrize("method", ["png1", "straightest"])
+def test_pairs_with_lengths_and_tangents_are_a_jobs_file(binary, tmp_path, method):
+    # `--jobs` (one SEED DIRECTION LENGTH per line) is pairs=True with a length per path; the
+    # per-point tangents are --tangents'.
+    lengths = [0.3, 0.9, 0.05, 0.6, 1.2]
+    jobs = tmp_path / "jobs.txt"
+    jobs.write_text("# seed direction length\n" + "".join(
+        "%s %s %r\n" % (s, ",".join(map(repr, DIRS[i % 3])), lengths[i]) for i, s in enumerate(SEEDS)))
+    doc = cli_json(binary, "trace", SPOT, "--jobs", jobs, "--length", 1.0, "--tangents", "--method", method, "--quiet")
+    dirs = [DIRS[i % 3] for i in range(len(SEEDS))]
+    paths = geotrace.Model.load(SPOT).trace(SEEDS, np.array(lengths), directions=dirs, pairs=True, tangents=True,
+                                            method=method)
+    assert_same_as_json(paths, doc, with_surface=method == "png1")
+    assert paths.seed.tolist() == paths.direction.tolist() == list(range(len(SEEDS)))
+    assert paths.lengths.tolist() == lengths and paths.length is paths.lengths
+
+
+def test_pairs_of_angles_are_a_jobs_file_of_angles(binary, tmp_path):
+    jobs = tmp_path / "jobs.txt"
+    jobs.write_text("v:3 angle:10\nv:3 angle:200.5\nf:12:0.2,0.3,0.5 angle:-45\n")
+    doc = cli_json(binary, "trace", SPOT, "--jobs", jobs, "--length", 0.4, "--quiet")
+    seeds = ["v:3", "v:3", "f:12:0.2,0.3,0.5"]
+    paths = geotrace.Model.load(SPOT).trace(seeds, 0.4, angles=[10, 200.5, -45], pairs=True)
+    assert_same_as_json(paths, doc)

@@ -83,6 +83,7 @@ def test_bad_files_and_options(tmp_path):
     (dict(seeds=[1], n_directions=3, step=0), "step must be positive"),
     (dict(seeds=[1], n_directions=3, step="auto", tolerance="-1h"), "tolerance '-1h'"),
     (dict(seeds=[1], n_directions=3, step="auto", adaptive=True), "exclude each other"),
+    (dict(seeds=[1], n_directions=3, tolerance="0h"), "tolerance '0h'"),
     (dict(seeds=[1], n_directions=3, step="1e-12h", length=10), "needs"),
     (dict(seeds=[1], n_directions=3, method="mmp"), "method 'mmp'"),
     (dict(seeds=[1], n_directions=3, threads=-2), "threads"),
@@ -94,6 +95,66 @@ def test_bad_trace_arguments(m, kwargs, match):
 
 def test_direction_along_the_normal(m):
     raises(r"seed 'v:1': directions\[0\] is parallel to the surface normal", m.trace, [1], 0.5, directions=[V[1]])
+
+
+GOOD_BARY = [[0.2, 0.3, 0.5], [1.0, 0.0, 0.0], [0.5, 0.5, 0.0]]
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    # pairs: one direction or angle per seed
+    (dict(seeds=[1, 2], directions=[[1, 0, 0]] * 3, pairs=True), r"pairs=True: 2 seeds but 3 directions"),
+    (dict(seeds=[1, 2, 3], angles=[10, 20], pairs=True), r"pairs=True: 3 seeds but 2 angles"),
+    (dict(seeds=[1, 2], directions=[[1, 0, 0]] * 3, pairs=True, length=[0.5] * 3),
+     r"pairs=True: 2 seeds but 3 directions"),
+    (dict(seeds=[1, 2], n_directions=2, pairs=True), "pairs=True takes directions or angles, one per seed"),
+    (dict(seeds=[1, 2], directions=[[1, 0, 0], V[2]], pairs=True), r"seed 'v:2': directions\[1\] is parallel"),
+    (dict(seeds=([0, 5], GOOD_BARY[:2]), directions=[[1, 0, 0], [0, 0, 0]], pairs=True),
+     r"directions\[1\]: the direction is zero"),
+    # lengths: one per path, each positive, finite and within the step guard
+    (dict(seeds=[1, 2], n_directions=3, length=[0.5, 0.5]), r"length: 2 lengths for 6 paths"),
+    (dict(seeds=[1, 2], directions=[[1, 0, 0]] * 2, pairs=True, length=[0.5, 0.5, 0.5]),
+     r"length: 3 lengths for 2 paths"),
+    (dict(seeds=[1, 2, 3], n_directions=1, length=[0.5, -1.0, 0.5]),
+     r"length\[1\]: length must be a positive finite number, got -1"),
+    (dict(seeds=[1, 2, 3], n_directions=1, length=[0.5, 0.5, np.nan]),
+     r"length\[2\]: length must be a positive finite number, got nan"),
+    (dict(seeds=[1, 2, 3], n_directions=1, length=np.array([np.inf, 1, 1])),
+     r"length\[0\]: length must be a positive finite"),
+    (dict(seeds=[1, 2, 3], n_directions=1, length=[0.5, 0.0, 0.5]), r"length\[1\]: length must be a positive finite"),
+    (dict(seeds=[1, 2], n_directions=1, length=[0.5, 1e9], step="0.001h"), r"length\[1\]: length 1e\+09 needs"),
+    (dict(seeds=[1], n_directions=1, length=[[0.5]]),
+     r"length: expected a number or a 1-D array of one per path, got shape \(1, 1\)"),
+    (dict(seeds=[1], n_directions=1, length=[]), "length: no lengths given"),
+    (dict(seeds=[1], n_directions=1, length=["1"]), "length: expected numbers, got an array of dtype <U1"),
+    (dict(seeds=[1], n_directions=1, length=True), "length must be a number"),
+    # (faces, bary): the face ids in range, each row barycentrics of the face, as many rows as faces
+    (dict(seeds=([0, 80, 1], GOOD_BARY), n_directions=1),
+     r"seeds\[1\]: face 80 out of range \(the mesh has 80 faces\)"),
+    (dict(seeds=([0, 1, -1], GOOD_BARY), n_directions=1), r"seeds\[2\]: face -1 out of range"),
+    (dict(seeds=([0, 1, 2], [[0.2, 0.3, 0.5], [0.5, 0.6, 0.0], [1, 0, 0]]), n_directions=1),
+     r"seeds\[1\]: barycentric coordinates must sum to 1"),
+    (dict(seeds=([0, 1, 2], [[0.2, 0.3, 0.5], [1, 0, 0], [1.5, -0.5, 0]]), n_directions=1),
+     r"seeds\[2\]: barycentric coordinates must not be negative"),
+    (dict(seeds=([0, 1], [[np.nan, 0.5, 0.5], [1, 0, 0]]), n_directions=1),
+     r"seeds\[0\]: barycentric coordinates must be finite"),
+    (dict(seeds=([0, 1, 2], GOOD_BARY[:2]), n_directions=1), r"seeds: 3 faces but 2 barycentric rows"),
+    (dict(seeds=([0, 1], [[0.5, 0.5], [1, 0]]), n_directions=1),
+     r"seeds: bary: expected an array of shape \(n, 3\), got \(2, 2\)"),
+    (dict(seeds=([0.0, 1.0], GOOD_BARY[:2]), n_directions=1),
+     "seeds: faces: expected integer ids, got an array of dtype float64"),
+    (dict(seeds=([[0, 1]], GOOD_BARY[:2]), n_directions=1), r"seeds: faces: expected a 1-D array"),
+    (dict(seeds=(np.zeros(0, int), np.zeros((0, 3))), n_directions=1), "seeds: no seeds given"),
+])
+def test_bad_pairs_lengths_and_face_seeds(m, kwargs, match):
+    kwargs.setdefault("length", 0.5)
+    raises(match, m.trace, **kwargs)
+
+
+def test_bad_transport_vectors(m):
+    p = m.trace([1, 2, 3], 0.5, n_directions=1)
+    raises(r"vectors: 2 vectors for 3 paths \(one per path\)", p.transport, np.ones((2, 3)))
+    raises(r"vectors: expected an array of shape \(n, 3\), got \(3, 2\)", p.transport, np.ones((3, 2)))
+    raises(r"vectors: expected an array of shape \(n, 3\), got \(1, 2\)", p[0].transport, [1.0, 0.0])
 
 
 def test_bad_expmap_and_eval(m):

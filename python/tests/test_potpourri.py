@@ -56,12 +56,33 @@ def test_from_face():
     assert np.abs(P[-1] - (start + [0, -0.3, 0])).max() < 1e-12
 
 
-def test_max_iterations_cuts_a_prefix():
-    t = geotrace.GeodesicTracer(V, F)
+def on_an_edge(p):
+    """Whether a point of the grid lies on one of its edges: x or y a multiple of 0.1, or on a
+    cell's diagonal (y - x a multiple of 0.1)."""
+    return any(abs(c * 10 - round(c * 10)) < 1e-9 for c in (p[0], p[1], p[1] - p[0]))
+
+
+@pytest.mark.parametrize("step", ["auto", "0.0625h"])
+def test_max_iterations_cuts_a_prefix_at_an_edge(step):
+    # Automatic steps end on the edges they cross (as step points, not inserted crossings), fixed
+    # ones insert a crossing: either way the cut ends on the k-th edge crossed.
+    t = geotrace.GeodesicTracer(V, F, step=step)
     full = t.trace_geodesic_from_vertex(CENTRE, [0.3, 0.2, 0.0])
-    cut = t.trace_geodesic_from_vertex(CENTRE, [0.3, 0.2, 0.0], max_iterations=3)
-    assert 1 < len(cut) < len(full)
-    assert np.array_equal(cut, full[:len(cut)])
+    for k in (1, 3, 5):
+        cut = t.trace_geodesic_from_vertex(CENTRE, [0.3, 0.2, 0.0], max_iterations=k)
+        assert 1 < len(cut) < len(full)
+        assert np.array_equal(cut, full[:len(cut)])
+        assert on_an_edge(cut[-1])
+        assert sum(map(on_an_edge, cut[1:])) == k  # every edge it crossed is a point of it
+
+
+def test_the_default_step_is_the_automatic_one():
+    Vs, Fs, Ns = icosphere(3)
+    d = np.cross(Vs[7], [0.3, 0.1, 1.0])
+    default, auto, fixed = (geotrace.GeodesicTracer(Vs, Fs, N=Ns, **kw).trace_geodesic_from_vertex(7, d)
+                            for kw in ({}, {"step": "auto"}, {"step": "0.0625h"}))
+    assert np.array_equal(default, auto)
+    assert len(fixed) > 2 * len(default)  # h/16 steps: more points than the automatic step's
 
 
 def test_curved_surface_png1_beats_straightest():

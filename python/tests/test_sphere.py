@@ -60,11 +60,14 @@ def test_straightest_misses_them(sphere):
 def test_arrays_and_file_give_the_same_model(sphere, tmp_path):
     # The same up to the OBJ reader's rounding: tinyobjloader's decimal parser (which geotrace's
     # OBJ reader reproduces) is not correctly rounded, so coordinates differ by an ulp or so.
+    # Fixed steps, which carry an ulp through as an ulp: the automatic step's discrete choices (a
+    # step accepted or halved, the edge it ends on) turn it into a difference of the tolerance's
+    # scale (measured 5.4e-6 here, tolerance 1e-4 h = 1.5e-5).
     V, F, N, seeds = sphere
     write_obj(tmp_path / "s.obj", V, F, N)
     a, b = geotrace.Model(V, F, N), geotrace.Model.load(tmp_path / "s.obj")
     assert {k: v for k, v in a.info().items() if k != "file"} == {k: v for k, v in b.info().items() if k != "file"}
-    pa, pb = (m.trace(seeds[:3], length=1.0, n_directions=4) for m in (a, b))
+    pa, pb = (m.trace(seeds[:3], length=1.0, n_directions=4, step="0.0625h") for m in (a, b))
     for i in range(len(pa)):
         assert np.abs(pa.curve(i)[-1] - pb.curve(i)[-1]).max() < 1e-12  # measured 2.2e-16
 
@@ -75,8 +78,8 @@ def test_without_normals_fitted_ones_match_exact_and_voronoi_is_worse(sphere):
     assert exact.info()["normals"] == "file" and bare.info()["normals"] == "fitted"
     assert voronoi.info()["normals"] == "voronoi"
     pe, pb, pv = (deviations(m.trace(seeds, length=L, n_directions=12), V, seeds, True)[0] for m in (exact, bare, voronoi))
-    # measured 1.9e-5 against exact normals' 7.4e-6 (issue 15's bound for this sphere: 3e-5),
-    # Voronoi normals 3.1e-4
+    # measured (the default, automatic step) 2.0e-5 against exact normals' 9.3e-6 (issue 15's
+    # bound for this sphere: 3e-5), Voronoi normals 3.1e-4; at h/16 1.9e-5, 7.4e-6 and 3.1e-4
     assert pb.mean() < 3e-5 and pb.mean() < 4 * pe.mean()
     assert pv.mean() > 10 * pb.mean()
 
@@ -90,7 +93,9 @@ def test_expmap_radius_is_the_geodesic_distance(sphere):
     rho = np.linalg.norm(uv[inside], axis=1)
     true = np.arccos(np.clip(V[inside] @ V[s], -1, 1))
     assert inside.sum() > 50
-    assert np.abs(rho - true).max() < 2e-3  # measured 6.7e-4
+    # measured 1.1e-3 (the default, automatic step: its longer steps interpolated linearly to the
+    # samples h/16 apart), 6.7e-4 at h/16
+    assert np.abs(rho - true).max() < 2e-3
     assert np.all(true[rho < 0.9] < 1.0 + 1e-3)
 
 
