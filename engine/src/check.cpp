@@ -10,6 +10,7 @@
 #include "geotrace/accel/closest_point.h"
 #include "geotrace/mesh/gram.h"
 #include "geotrace/mesh/stats.h"
+#include "png1/tuning.h"
 
 namespace geotrace {
 
@@ -294,7 +295,11 @@ void Checker::check_lengths() {
 
 // The M-hat curve's step chords (between consecutive non-crossing points) turning back.
 void Checker::check_bounce() {
-  const double straight = straight_chord * request_.options.step.length(h_);
+  // The bound on a chord of a turning step holds for chords of at least 0.955 times the longest
+  // arc a step may have: the fixed step, or the automatic step's cap (Tuning::automatic_max_step).
+  const bool automatic = request_.options.control == StepControl::automatic;
+  const double longest = automatic ? png1::Tuning{}.automatic_max_step * h_ : request_.options.step.length(h_);
+  const double straight = straight_chord * longest;
   const Vec3* before = nullptr;  // the previous step point's M-hat point
   Vec3 chord;                    // the previous step chord
   int chords = 0, turns = 0;     // turns: consecutive chords turning back

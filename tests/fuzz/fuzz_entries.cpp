@@ -164,7 +164,8 @@ GeodesicPath check_trace(const Model& m, const PathRequest& request, double diam
   const TraceOptions& options = request.options;
   fail(check.summary() + " (" + to_string(path.termination) + " after " + std::to_string(path.steps) + " steps, " +
        std::to_string(path.points.size()) + " points, length " + format_number(options.length) + ", step " +
-       format_number(options.step.value) + ", h " + format_number(h) + ")");
+       (options.control == StepControl::automatic ? std::string("auto") : format_number(options.step.value)) +
+       ", h " + format_number(h) + ")");
   return path;
 }
 

@@ -17,6 +17,19 @@ std::size_t expected_points(std::size_t max_steps, double length, double delta) 
   return std::min<std::size_t>(max_steps, std::size_t(1.5 * std::ceil(length / delta)) + 16);
 }
 
+// The unit vector of the plane normal to the unit normal n nearest to t, or where t is (nearly)
+// along n (the boundary point's normal turned a right angle from the step's start: a fold), to
+// `chord`, or else any unit vector of the plane. Projected twice: once leaves a residue along n
+// of ~1e-16 |t|, which normalising a short tangential part would blow up.
+Vec3 in_tangent_plane(const Vec3& t, const Vec3& n, const Vec3& chord) {
+  for (const Vec3& v : {t, chord}) {
+    const Vec3 p = tangential_part(tangential_part(v, n), n);
+    if (is_finite(p) && norm(p) > 1e-6 * norm(v)) return normalize(p);
+  }
+  const Vec3 axis = std::abs(n.x) < 0.5 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+  return normalize(cross(n, axis));
+}
+
 }  // namespace
 
 GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction, double length) {
@@ -63,8 +76,7 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction, doubl
       // Its tangent: the step's start tangent in the tangent plane there (first order in the step).
       const Vec3 xb = surface.position(step.end.face, step.end.bary);
       const Vec3 normal = surface.eval(step.end).normal;
-      const Vec3 tangent = normalize(tangential_part(here.tangent, normal));
-      const Vec3 end_tangent = is_finite(tangent) && norm2(tangent) > 0.0 ? tangent : here.tangent;
+      const Vec3 end_tangent = in_tangent_plane(here.tangent, normal, xb - here.shape.sample.position);
       const double end_side = side * solver_.carried_sign(here.shape.sample.normal, normal);
       path.add_leg(polyline_.connect(foot, step.end, walked), xb, here.tangent, end_tangent);
       return path.finish(Termination::boundary, s + norm(xb - here.shape.sample.position), step.end, end_tangent,

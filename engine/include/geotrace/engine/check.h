@@ -38,7 +38,8 @@
 //   detour         length_mesh <= 1.2 length_surface + 2 h (h the mean edge length): the feet on
 //                  M follow the M-hat curve, measured ratios stay within 1 +- 0.05
 //   bounce         three step chords in a row each turning back by more than 120 degrees while
-//                  at least 0.955 delta long (see check.cpp)
+//                  at least 0.955 delta long, delta the longest step: the fixed step, or the
+//                  automatic step's cap of h (see check.cpp)
 //   frames         1e-9 for unit length and orthogonality: each is normalised or projected once
 //                  from vectors computed in double, a few ulps off
 // straightest is closed form in each face (a line in the unfolded faces), so it is held to
