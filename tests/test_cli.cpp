@@ -11,6 +11,10 @@
 #include <string>
 #include <vector>
 
+#include "geotrace/engine/batch.h"
+#include "geotrace/engine/directions.h"
+#include "geotrace/engine/seed.h"
+#include "geotrace/formats/path_writer.h"
 #include "geotrace/mesh/generators.h"
 #include "support.h"
 
@@ -500,4 +504,31 @@ TEST_CASE("a summary's end state as --jobs lines continues its paths: L1 then L2
   // Measured 1.8e-5: of the order of the automatic step's tolerance, 1e-4 h = 1.5e-5 here, as the
   // library's chaining (tests/test_end_state.cpp).
   CHECK(gap < 5e-5);
+}
+
+TEST_CASE("the library's defaults trace the program's paths: TraceOptions{} and geotrace trace without a step agree byte for byte") {
+  // One default everywhere (the Python module's side: python/tests/test_against_cli.py).
+  const std::string dir = test::temp_dir();
+  const test::CommandResult r =
+      run_geotrace("trace icosphere:3 --seed v:7 --seed f:100:0.2,0.3,0.5 --directions 5 --length 2 --threads 1 --quiet --out " +
+                   dir + "/cli.csv --summary " + dir + "/cli_summary.csv");
+  REQUIRE(r.exit_code == 0);
+  const Model model = make_model(make_icosphere(3));
+  const std::vector<SurfacePoint> starts = {vertex_point(model, 7), face_point(model, 100, {0.2, 0.3, 0.5})};
+  const JobGrid jobs(model, starts, DirectionSet{.evenly = 5});
+  BatchOptions options;  // every default but the length
+  options.trace.length = 2.0;
+  OutputInfo info;
+  info.with_surface_points = true;
+  const PathFormatter csv(OutputFormat::csv, info);
+  std::string points = csv.head(), summary = SummaryFormatter::head();
+  std::size_t first_point = 0;
+  trace_batch(model, jobs.size(), [&](std::size_t i) { return jobs(i); }, options,
+              [&](std::size_t i, const BatchJob& job, GeodesicPath&& path) {
+                csv.append(points, {i, first_point}, job, path);
+                SummaryFormatter::append(summary, job, path);
+                first_point += path.points.size();
+              });
+  CHECK(points == slurp_file(dir + "/cli.csv"));
+  CHECK(summary == slurp_file(dir + "/cli_summary.csv"));
 }
