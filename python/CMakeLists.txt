@@ -47,5 +47,13 @@ if(GEOTRACE_BUILD_TESTS)
              COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/geodesic_polygon.py
                      --out ${PROJECT_BINARY_DIR}/python/example_polygon --geotrace $<TARGET_FILE:geotrace>)
     set_tests_properties(python_example_polygon PROPERTIES ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+    # The README's code blocks as a user pastes them (tests/readme_blocks.py): they call
+    # build/geotrace (the build folder linked as build/), build/torus_reference and this module.
+    if(TARGET torus_reference)
+      add_test(NAME readme_code_blocks
+               COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/readme_blocks.py ${PROJECT_SOURCE_DIR}/README.md
+                       ${PROJECT_BINARY_DIR})
+      set_tests_properties(readme_code_blocks PROPERTIES RUN_SERIAL ON)
+    endif()
   endif()
 endif()
