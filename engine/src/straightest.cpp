@@ -277,7 +277,7 @@ bool Tracer::start_moving(const Vec3& direction) {
     if (start_at_vertex(mesh_.corners(face_)[vertex - bary_.begin()], direction)) return true;
     return finish(Termination::boundary);
   }
-  const Vec3 t = tangential_part(direction, mesh_.face_normal(face_));
+  const Vec3 t = tangential_part_accurate(direction, mesh_.face_normal(face_));
   if (!(norm(t) > tangent_tolerance * norm(direction)))
     throw InputError("direction has no component in the plane of face " + std::to_string(face_.idx()));
   dir_ = normalize(t);

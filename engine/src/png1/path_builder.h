@@ -24,14 +24,14 @@ class PathBuilder {
 
   // A step point p of M whose M-hat point is surface_xyz, the curve's tangent there `tangent`.
   void add_step_point(const SurfacePoint& p, const Vec3& surface_xyz, const Vec3& tangent) {
-    add(p, surface_xyz, tangent, false);
+    keep_tangent(add(p, surface_xyz, false), tangent);
   }
   // A leg of the polyline: its crossings (each with the tangent its step started with, `from`),
   // and its end as the step point with M-hat point end_xyz and tangent `to`.
   void add_leg(const Leg& leg, const Vec3& end_xyz, const Vec3& from, const Vec3& to) {
     for (const LaidPoint& q : leg.points) {
       if (q.crossing)
-        add(q.point, Vec3{}, from, true);  // its M-hat point: the patch point at its face coordinates
+        keep_tangent(add(q.point, Vec3{}, true), from);  // its M-hat point: the patch point at its face coordinates
       else
         add_step_point(q.point, end_xyz, to);
     }
@@ -61,7 +61,11 @@ class PathBuilder {
   }
 
  private:
-  void add(const SurfacePoint& p, const Vec3& surface_xyz, const Vec3& tangent, bool crossing) {
+  // What add() did with a point: appended it, made the last point (a crossing at the same place)
+  // its step point, or nothing (the same point again).
+  enum class Added { appended, replaced, none };
+
+  Added add(const SurfacePoint& p, const Vec3& surface_xyz, bool crossing) {
     const Vec3 flat = mesh_.position(p);
     auto& points = path_.points;
     if (!points.empty()) {
@@ -69,17 +73,24 @@ class PathBuilder {
       // crossed): one point. A step point coinciding with a crossing makes it a step point (its
       // M-hat point and tangent the step's), in the crossing's face, which the point before shares.
       if (flat == points.back().xyz) {
-        if (!crossing && points.back().crossing) {
-          points.back().crossing = false;
-          points.back().surface_xyz = surface_xyz;
-          if (tangents_) path_.tangents.back() = tangent;
-        }
-        return;
+        if (crossing || !points.back().crossing) return Added::none;
+        points.back().crossing = false;
+        points.back().surface_xyz = surface_xyz;
+        return Added::replaced;
       }
       path_.length_mesh += norm(flat - points.back().xyz);
     }
     points.push_back({p, flat, crossing ? surface_.position(p.face, p.bary) : surface_xyz, crossing});
-    if (tangents_) path_.tangents.push_back(tangent);
+    return Added::appended;
+  }
+
+  // The tangent of the point add() appended or replaced (TraceOptions::tangents).
+  void keep_tangent(Added added, const Vec3& tangent) {
+    if (!tangents_ || added == Added::none) return;
+    if (added == Added::appended)
+      path_.tangents.push_back(tangent);
+    else
+      path_.tangents.back() = tangent;
   }
 
   const HalfedgeMesh& mesh_;

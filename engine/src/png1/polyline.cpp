@@ -154,15 +154,6 @@ bool PolylineBuilder::lay(const SurfacePoint& from, const SurfacePoint& to, std:
     return true;
   }
   bridge_vertex_joins(faces);
-  // Consecutive faces sharing no vertex (a step's walk through faces the foot on M does not
-  // touch, on a degenerate mesh): no line on M runs through this chain. The leg is then the end
-  // alone, infinitely long, so that any chain rechain() finds replaces it.
-  for (std::size_t j = 0; j + 1 < faces.size(); ++j)
-    if (mesh_.shared_vertices(faces[j], faces[j + 1]).count == 0) {
-      add(out, to, false);
-      out.length = std::numeric_limits<double>::infinity();
-      return false;
-    }
   // Runs of faces joined through shared edges, split where consecutive faces still share only
   // a vertex (the line then passes through that vertex).
   bool inside = true;
@@ -174,6 +165,15 @@ bool PolylineBuilder::lay(const SurfacePoint& from, const SurfacePoint& to, std:
     if (!chain_ends) {
       common = mesh_.shared_vertices(faces[end], faces[end + 1]);
       if (common.count >= 2) continue;
+      if (common.count == 0) {
+        // Consecutive faces sharing no vertex (a step's walk through faces the foot on M does
+        // not touch, on a degenerate mesh): no line on M runs through this chain. The leg is then
+        // the end alone, infinitely long, so that any chain rechain() finds replaces it.
+        out.points.clear();
+        add(out, to, false);
+        out.length = std::numeric_limits<double>::infinity();
+        return false;
+      }
     }
     // faces[begin .. end] are joined by edges; the line runs from `start` to `stop`.
     const SurfacePoint stop = chain_ends ? to : at_corner(mesh_, faces[end], common.vertices[0]);

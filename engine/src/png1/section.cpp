@@ -236,18 +236,6 @@ bool SectionSolver::exit_point(const SurfacePoint& at, const SectionPlane& plane
   return true;
 }
 
-std::optional<double> SectionSolver::twist_sign(const std::vector<SurfacePoint>& crossings) const {
-  double sign = 1.0;
-  for (const SurfacePoint& c : crossings) {
-    int zero = -1, zeros = 0;
-    for (int k = 0; k < 3; ++k)
-      if (c.bary[k] == 0.0) zero = k, ++zeros;
-    if (zeros != 1) return std::nullopt;
-    if (mesh_.twisted(HalfedgeMesh::edge(mesh_.opposite_halfedge(c.face, zero)))) sign = -sign;
-  }
-  return sign;
-}
-
 bool SectionSolver::plausible_turn(const std::vector<SurfacePoint>& crossings, const Vec3& n, const Vec3& n_end) const {
   const std::optional<double> sign = twist_sign(crossings);
   return !sign || *sign * dot(n, n_end) >= tuning_.normal_turn_cos;

@@ -81,7 +81,17 @@ class SectionSolver {
   // The sign relating the patch normals of a walk's two ends (they flip across each twisted edge
   // crossed): -1 for an odd number of twisted edges, else +1; nullopt where the walk passed a
   // vertex (a crossing that is not a point of one edge), whose fan the crossings do not name.
-  std::optional<double> twist_sign(const std::vector<SurfacePoint>& crossings) const;
+  std::optional<double> twist_sign(const std::vector<SurfacePoint>& crossings) const {
+    double sign = 1.0;
+    for (const SurfacePoint& c : crossings) {
+      int zero = -1, zeros = 0;
+      for (int k = 0; k < 3; ++k)
+        if (c.bary[k] == 0.0) zero = k, ++zeros;
+      if (zeros != 1) return std::nullopt;
+      if (mesh_.twisted(HalfedgeMesh::edge(mesh_.opposite_halfedge(c.face, zero)))) sign = -sign;
+    }
+    return sign;
+  }
 
   // A walk on M-hat that cannot fail short of the boundary: from `at` (sample `s`) for a 3D
   // length `length` in the unit tangent direction `w`, straight in each patch's chart, the

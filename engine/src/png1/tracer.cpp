@@ -43,15 +43,18 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction, doubl
 
   StepStart here;
   here.at = SurfacePoint{start.face, clamp_to_face(start.bary)};
-  // The start frame's normal: M-hat's on the side of the start face's winding. An automatic path
-  // from a vertex starts in the fan face its direction enters, whose winding may run the other way.
-  const Vec3 start_normal = surface.eval(here.at).normal;
+  const SurfacePoint seed = here.at;
   if (automatic()) here.at = solver_.start_face(here.at, direction);
   here.shape = surface.shape(here.at.face, here.at.bary);
-  here.tangent = normalize(tangential_part(direction, here.shape.sample.normal));
+  here.tangent = normalize(tangential_part_accurate(direction, here.shape.sample.normal));
   // The end normal is side * here's patch normal: carried continuously from the start, it flips
-  // against the patches' normals across every twisted edge (docs/mathematics.md §4.7).
-  double side = dot(start_normal, here.shape.sample.normal) < 0.0 ? -1.0 : 1.0;
+  // against the patches' normals across every twisted edge (docs/mathematics.md §4.7). Without
+  // twisted edges every face's winding agrees with its neighbours' and side stays 1. The start
+  // frame's normal is on the side of the start face's winding: an automatic path from a vertex
+  // starts in the fan face its direction enters, whose winding may run the other way.
+  const bool twisted = model_.mesh().twisted_edge_count() > 0;
+  double side = 1.0;
+  if (twisted && here.at.face != seed.face && dot(surface.eval(seed).normal, here.shape.sample.normal) < 0.0) side = -1.0;
   PathBuilder path(model_.mesh(), surface,
                    expected_points(max_steps, total, automatic() ? tuning_.automatic_points_step * h : delta0),
                    options_.tangents);
@@ -77,15 +80,17 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction, doubl
       const Vec3 xb = surface.position(step.end.face, step.end.bary);
       const Vec3 normal = surface.eval(step.end).normal;
       const Vec3 end_tangent = in_tangent_plane(here.tangent, normal, xb - here.shape.sample.position);
-      const double end_side = side * solver_.carried_sign(here.shape.sample.normal, normal);
+      const double end_side = twisted ? side * solver_.carried_sign(here.shape.sample.normal, normal) : 1.0;
       path.add_leg(polyline_.connect(foot, step.end, walked), xb, here.tangent, end_tangent);
       return path.finish(Termination::boundary, s + norm(xb - here.shape.sample.position), step.end, end_tangent,
                          end_side * normal);
     }
     const SurfacePoint next_foot = polyline_.project(step.end, step.end_shape.sample.position, step.end_shape.sample.normal,
                                                      step.event ? step.across.face : Face{});
-    side *= solver_.carried_sign(here.shape.sample.normal, step.end_shape.sample.normal);
-    if (step.event && step.across_twisted) side = -side;
+    if (twisted) {
+      side *= solver_.carried_sign(here.shape.sample.normal, step.end_shape.sample.normal);
+      if (step.event && step.across_twisted) side = -side;
+    }
     const Vec3& next_tangent = step.event ? step.across_tangent : step.tangent;
     path.add_leg(polyline_.connect(foot, next_foot, walked), step.end_shape.sample.position, here.tangent, next_tangent);
     foot = next_foot;

@@ -41,5 +41,12 @@ inline bool is_finite(const Vec3& a) noexcept {
 }
 // The part of v in the plane with unit normal n: v - (v.n) n.
 constexpr Vec3 tangential_part(const Vec3& v, const Vec3& n) noexcept { return v - dot(v, n) * n; }
+// tangential_part() where the result may be short against v (v within a few degrees of the unit
+// normal n): one projection leaves a residue along n of ~1e-16 |v|, which is 1e-16 |v| / |t| of
+// the unit tangent t; below |t| = 1e-3 |v| the residue is projected out once more.
+inline Vec3 tangential_part_accurate(const Vec3& v, const Vec3& n) noexcept {
+  const Vec3 t = tangential_part(v, n);
+  return dot(t, t) < 1e-6 * dot(v, v) ? tangential_part(t, n) : t;
+}
 
 }  // namespace geotrace
