@@ -53,16 +53,16 @@ class Paths:
     fallback_steps, seed and direction (indices), direction_xyz (n, 3) the unit tangent asked for
     (in M-hat's tangent plane), lengths (n,) the arc length asked for, message (why, for
     degenerate paths), and the frames: start_tangent, start_normal, end_tangent, end_normal
-    (n, 3), end_surface_face (n,), end_surface_bary (n, 3), the end as a start point. The values equal
-    `geotrace trace`'s JSON.
+    (n, 3), end_surface_face (n,), end_surface_bary (n, 3), the end as a start point. The values
+    equal `geotrace trace`'s JSON.
 
     start_tangent is the direction the path set off in: direction_xyz for png1, the direction
     in the start face's plane for straightest. The normals are those of the surface the method
     traces on (png1: M-hat; straightest: the flat faces), the end normal carried continuously
     along the path: across the seam of a non-orientable mesh it may be opposite to the stored
     normals' side. A path that ends at the boundary or degenerates has the end state of its last
-    point. end_surface_face and end_surface_bary name the end of the traced curve (png1: the M-hat point), not
-    the last row of points (its foot on M): the start that continues the path.
+    point. end_surface_face and end_surface_bary name the end of the traced curve (png1: the M-hat
+    point), not the last row of points (its foot on M): the start that continues the path.
 
     A crossing row carries the patch point at the flat point's face coordinates, not a point of
     the M-hat curve: plot curve(i), not every surface_points row.

@@ -27,6 +27,7 @@ def assert_same_as_json(paths, doc, with_surface=True):
         assert q.bary.tolist() == [x["bary"] for x in pts]
         assert q.crossing.tolist() == [bool(x.get("crossing", False)) for x in pts]
         assert q.end_tangent.tolist() == p["end_tangent"] and q.end_normal.tolist() == p["end_normal"]
+        assert int(q.end_surface_face) == p["end_surface_face"] and q.end_surface_bary.tolist() == p["end_surface_bary"]
         if q.tangents is not None:
             assert q.tangents.tolist() == [x["tangent"] for x in pts]
         else:
