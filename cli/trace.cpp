@@ -225,7 +225,7 @@ class TraceCommand : public Command {
     trace->add_option("--threads", threads_, "Threads (default: all cores)")->check(CLI::Range(1, 65536));
     trace->add_option("--summary", summary_,
                       "CSV file with one row per path (seed, direction, termination, lengths, end point, end tangent "
-                      "and normal)");
+                      "and normal, the end as a start point)");
     trace->add_flag("--tangents", tangents_,
                     "Also write the unit tangent at every point (JSON \"tangent\", CSV tx,ty,tz, npy tangents.npy)");
     trace->add_flag("--no-progress", no_progress_, "No progress bar on stderr");
