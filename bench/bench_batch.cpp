@@ -208,7 +208,8 @@ int run_output_benchmark(const std::string& out_path, bool quick) {
       for (int threads : {1, 2}) {
         BatchOptions options;
         options.threads = threads;
-        options.trace.length = std::sqrt(3.0);  // the step: h/16, the default
+        options.trace.length = std::sqrt(3.0);
+        options.trace.control = StepControl::fixed;  // h/16, the fixed step's default (the seed paper's workload)
         const Written w = trace_and_write(m, jobs, options, format, dir / ("paths." + std::string(enum_name(format))));
         if (w.seconds < best[threads]) {
           best[threads] = w.seconds;

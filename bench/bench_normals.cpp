@@ -116,6 +116,7 @@ double sphere_deviation(NormalSource source) {
   const JobGrid jobs(m, starts, DirectionSet{.evenly = 60});
   BatchOptions options;
   options.trace.length = std::sqrt(3.0);
+  options.trace.control = StepControl::fixed;  // h/16, as its results were recorded
   double sum = 0.0;
   std::size_t count = 0;
   trace_batch(m, jobs.size(), [&](std::size_t i) { return jobs(i); }, options,
@@ -155,6 +156,7 @@ json real_mesh(const std::string& folder, const std::string& file) {
     const JobGrid jobs(m, starts, DirectionSet{.evenly = 12});
     BatchOptions options;
     options.trace.length = 10 * m.mean_edge_length();
+    options.trace.control = StepControl::fixed;  // h/16, as its results were recorded
     trace_batch(m, jobs.size(), [&](std::size_t i) { return jobs(i); }, options,
                 [&](std::size_t, const BatchJob&, GeodesicPath&& p) {
                   t.fallback_steps += p.fallback_steps;
