@@ -36,24 +36,33 @@ constexpr const char* kAdaptiveDefaultStep = "0.0625h";
 // A --jobs direction written as an angle: "angle:DEG".
 constexpr std::string_view kAnglePrefix = "angle:";
 
-// Seeds, one per line, '#' starting a comment; errors name the file and line.
-std::vector<Seed> read_seeds_file(const std::string& path) {
-  if (std::filesystem::is_directory(path)) throw InputError(path + ": is a directory, not a seeds file");
+// Calls `line` with every line of the text file `path` that is not blank or a comment ('#' to the
+// end of the line), trimmed, and the number of lines passed so far; an InputError it throws is
+// rethrown naming the file and line. `kind` names the file's contents in messages ("seeds").
+void for_each_line(const std::string& path, const std::string& kind,
+                   const std::function<void(const std::string&, std::size_t)>& line) {
+  if (std::filesystem::is_directory(path)) throw InputError(path + ": is a directory, not a " + kind + " file");
   std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot read the seeds file");
-  std::vector<Seed> seeds;
-  std::string line;
-  for (std::size_t n = 1; std::getline(in, line); ++n) {
-    line = line.substr(0, line.find('#'));
-    const std::size_t b = line.find_first_not_of(" \t\r"), e = line.find_last_not_of(" \t\r");
+  if (!in) throw InputError(path + ": cannot read the " + kind + " file");
+  std::size_t count = 0;
+  std::string text;
+  for (std::size_t n = 1; std::getline(in, text); ++n) {
+    text = text.substr(0, text.find('#'));
+    const std::size_t b = text.find_first_not_of(" \t\r"), e = text.find_last_not_of(" \t\r");
     if (b == std::string::npos) continue;
     try {
-      seeds.push_back(parse_seed(line.substr(b, e - b + 1)));
+      line(text.substr(b, e - b + 1), count++);
     } catch (const InputError& err) {
       throw InputError(path + ": line " + std::to_string(n) + ": " + err.what());
     }
   }
-  if (seeds.empty()) throw InputError(path + ": no seeds in the file");
+  if (count == 0) throw InputError(path + ": no " + kind + " in the file");
+}
+
+// Seeds, one per line, '#' starting a comment; errors name the file and line.
+std::vector<Seed> read_seeds_file(const std::string& path) {
+  std::vector<Seed> seeds;
+  for_each_line(path, "seeds", [&](const std::string& text, std::size_t) { seeds.push_back(parse_seed(text)); });
   return seeds;
 }
 
@@ -119,24 +128,14 @@ BatchJob resolve_job(const Model& model, const BatchOptions& options, const JobL
 // (80 bytes each): every line must be read before the first path is written.
 std::vector<BatchJob> read_jobs_file(const std::string& path, const Model& model, const BatchOptions& options,
                                      std::optional<double> length) {
-  if (std::filesystem::is_directory(path)) throw InputError(path + ": is a directory, not a jobs file");
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot read the jobs file");
   std::vector<BatchJob> jobs;
-  std::string text;
-  for (std::size_t n = 1; std::getline(in, text); ++n) {
-    std::istringstream words(text.substr(0, text.find('#')));
+  for_each_line(path, "jobs", [&](const std::string& text, std::size_t index) {
+    std::istringstream words(text);
     std::vector<std::string> fields;
     for (std::string word; words >> word;) fields.push_back(std::move(word));
-    if (fields.empty()) continue;
-    try {
-      const JobLine line = parse_job_line(fields, length.has_value());
-      jobs.push_back(resolve_job(model, options, line, length.value_or(0.0), jobs.size()));
-    } catch (const InputError& err) {
-      throw InputError(path + ": line " + std::to_string(n) + ": " + err.what());
-    }
-  }
-  if (jobs.empty()) throw InputError(path + ": no jobs in the file");
+    const JobLine line = parse_job_line(fields, length.has_value());
+    jobs.push_back(resolve_job(model, options, line, length.value_or(0.0), index));
+  });
   return jobs;
 }
 

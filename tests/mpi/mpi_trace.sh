@@ -88,6 +88,23 @@ expect_error() {
   rm -rf ./* ./.[!.]*
 }
 
+# A --$1 file (one line, $2) that rank 0 reads and rank 1 cannot (a node without it): exit 1, rank
+# 0 prints rank 1's one line, no file; the rest of the arguments are the trace's other options.
+unreadable_on_rank_1() {
+  local kind=$1 line=$2
+  shift 2
+  echo "$line" >"$kind.txt"
+  "${mpirun[@]}" -np 1 "$binary" trace icosphere:2 --"$kind" "$kind.txt" "$@" --length 1 --out e.json : \
+    -np 1 "$binary" trace icosphere:2 --"$kind" elsewhere.txt "$@" --length 1 --out e.json 2>err.txt
+  local got=$?
+  [ "$got" = 1 ] || fail "a $kind file rank 1 cannot read: exit $got"
+  [ "$(cat err.txt)" = "geotrace: error: elsewhere.txt: cannot read the $kind file" ] ||
+    fail "a $kind file rank 1 cannot read: stderr was: $(cat err.txt)"
+  [ -e e.json ] && fail "a $kind file rank 1 cannot read: e.json written"
+  rm -f "$kind.txt" err.txt
+  [ -n "$(ls -A)" ] && fail "a $kind file rank 1 cannot read: left $(ls -A)"
+}
+
 errors() {
   local ok="icosphere:2 --seed v:1 --directions 3 --length 1"
   expect_error 1 icosphere:2 --seed v:99999 --directions 3 --length 1 --out e.json --summary s.csv
@@ -107,27 +124,8 @@ errors() {
   rm -f e.json
   expect_error 2 icosphere:2 --jobs "$inputs/bad_jobs.txt" --seed v:1 --out e.json
   # Input only rank 1 cannot read (a node without the file): rank 0 reports rank 1's error.
-  echo "v:1" >seeds.txt
-  "${mpirun[@]}" -np 1 "$binary" trace icosphere:2 --seeds seeds.txt --directions 3 --length 1 --out e.json : \
-    -np 1 "$binary" trace icosphere:2 --seeds elsewhere.txt --directions 3 --length 1 --out e.json 2>err.txt
-  local got=$?
-  [ "$got" = 1 ] || fail "a seeds file rank 1 cannot read: exit $got"
-  [ "$(cat err.txt)" = "geotrace: error: elsewhere.txt: cannot read the seeds file" ] ||
-    fail "a seeds file rank 1 cannot read: stderr was: $(cat err.txt)"
-  [ -e e.json ] && fail "a seeds file rank 1 cannot read: e.json written"
-  rm -f seeds.txt err.txt
-  [ -n "$(ls -A)" ] && fail "a seeds file rank 1 cannot read: left $(ls -A)"
-  # The same for a jobs file.
-  echo "v:1 angle:30" >jobs.txt
-  "${mpirun[@]}" -np 1 "$binary" trace icosphere:2 --jobs jobs.txt --length 1 --out e.json : \
-    -np 1 "$binary" trace icosphere:2 --jobs elsewhere.txt --length 1 --out e.json 2>err.txt
-  got=$?
-  [ "$got" = 1 ] || fail "a jobs file rank 1 cannot read: exit $got"
-  [ "$(cat err.txt)" = "geotrace: error: elsewhere.txt: cannot read the jobs file" ] ||
-    fail "a jobs file rank 1 cannot read: stderr was: $(cat err.txt)"
-  [ -e e.json ] && fail "a jobs file rank 1 cannot read: e.json written"
-  rm -f jobs.txt err.txt
-  [ -n "$(ls -A)" ] && fail "a jobs file rank 1 cannot read: left $(ls -A)"
+  unreadable_on_rank_1 seeds "v:1" --directions 3
+  unreadable_on_rank_1 jobs "v:1 angle:30"
 }
 
 # kill -9 of rank $1 once the batch is under way.
