@@ -278,6 +278,37 @@ TEST_CASE("end state: the end normal is carried continuously, across the twisted
   CHECK(flipped < paths);
 }
 
+TEST_CASE("end state: through the vertices of a Klein bottle the normal is carried by the fans' windings") {
+  // Paths along edges from vertices (angle 0 and 180: along the fan's first edge) pass through
+  // vertices, where the step's crossings name no edge: the sign comes from the windings of the
+  // faces about the vertex (SectionSolver::fan_sign).
+  const Model m = make_model(make_klein_bottle(30, 12));
+  REQUIRE(!m.mesh().orientable());
+  std::size_t flipped = 0, paths = 0;
+  double lowest = 1.0;
+  for (std::uint32_t v = 0; v < m.mesh().vertex_count(); v += 7)
+    for (const double angle : {0.0, 180.0, 61.0}) {
+      const SurfacePoint p = vertex_point(m, v);
+      const TraceOptions options{.length = 12.0};
+      const GeodesicPath path = trace(m, Method::png1, p, direction_at_angle(m, p, angle), options);
+      CHECK(violations(m, path, Method::png1, p, direction_at_angle(m, p, angle), options) == "");
+      Vec3 n = path.start_normal;
+      for (const PathPoint& q : path.points) {
+        const Vec3 next = m.surface().eval(q.point).normal;
+        n = dot(next, n) < 0.0 ? -next : next;
+      }
+      // The hand-carried normal is M-hat's at the last foot's face coordinates, another point of
+      // this coarse M-hat than the end: measured at least 0.95 alike. A wrong sign would be -1.
+      lowest = std::min(lowest, dot(n, path.end_normal));
+      flipped += dot(m.surface().eval(path.end_surface_point).normal, path.end_normal) < 0.0;
+      ++paths;
+    }
+  MESSAGE(paths << " paths of length 12 on a Klein bottle (30 x 12), " << flipped
+                << " ending opposite their end face's side; the carried normals agree to " << lowest);
+  CHECK(lowest > 0.8);
+  CHECK(flipped > 0);
+}
+
 TEST_CASE("end state: a geodesic triangle of three chained paths turns its transported frame by its area") {
   // The octant triangle: three quarter circles with left turns of 90 degrees, enclosing pi / 2 of
   // the unit sphere. Gauss-Bonnet: a vector transported around it comes back turned by the

@@ -236,6 +236,18 @@ bool SectionSolver::exit_point(const SurfacePoint& at, const SectionPlane& plane
   return true;
 }
 
+std::optional<double> SectionSolver::fan_sign(Vertex v, Face a, Face b) const {
+  if (a == b) return 1.0;
+  std::optional<bool> flipped_a, flipped_b;
+  for (const Dart d : mesh_.faces_around(v)) {
+    const Face f = mesh_.face(d.h);
+    if (f == a && !flipped_a) flipped_a = d.flipped;
+    if (f == b && !flipped_b) flipped_b = d.flipped;
+  }
+  if (!flipped_a || !flipped_b) return std::nullopt;
+  return *flipped_a == *flipped_b ? 1.0 : -1.0;
+}
+
 bool SectionSolver::plausible_turn(const std::vector<SurfacePoint>& crossings, const Vec3& n, const Vec3& n_end) const {
   const std::optional<double> sign = twist_sign(crossings);
   return !sign || *sign * dot(n, n_end) >= tuning_.normal_turn_cos;

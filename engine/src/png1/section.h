@@ -79,19 +79,34 @@ class SectionSolver {
   // bend or a crease that sharp. Walks through a vertex are not judged.
   bool plausible_turn(const std::vector<SurfacePoint>& crossings, const Vec3& n, const Vec3& n_end) const;
   // The sign relating the patch normals of a walk's two ends (they flip across each twisted edge
-  // crossed): -1 for an odd number of twisted edges, else +1; nullopt where the walk passed a
-  // vertex (a crossing that is not a point of one edge), whose fan the crossings do not name.
-  std::optional<double> twist_sign(const std::vector<SurfacePoint>& crossings) const {
+  // crossed): -1 for an odd number of twisted edges, else +1. A crossing at a vertex relates the
+  // face it leaves to the next one (the next crossing's, else `last`, the walk's end face) by
+  // their windings about the vertex (fan_sign); nullopt where it cannot: `last` not given, or
+  // faces not of one fan.
+  std::optional<double> twist_sign(const std::vector<SurfacePoint>& crossings, Face last = Face{}) const {
     double sign = 1.0;
-    for (const SurfacePoint& c : crossings) {
-      int zero = -1, zeros = 0;
-      for (int k = 0; k < 3; ++k)
+    for (std::size_t i = 0; i < crossings.size(); ++i) {
+      const SurfacePoint& c = crossings[i];
+      int zero = -1, zeros = 0, one = -1;
+      for (int k = 0; k < 3; ++k) {
         if (c.bary[k] == 0.0) zero = k, ++zeros;
-      if (zeros != 1) return std::nullopt;
-      if (mesh_.twisted(HalfedgeMesh::edge(mesh_.opposite_halfedge(c.face, zero)))) sign = -sign;
+        if (c.bary[k] == 1.0) one = k;
+      }
+      if (zeros == 1) {
+        if (mesh_.twisted(HalfedgeMesh::edge(mesh_.opposite_halfedge(c.face, zero)))) sign = -sign;
+        continue;
+      }
+      const Face next = i + 1 < crossings.size() ? crossings[i + 1].face : last;
+      if (zeros != 2 || one < 0 || !next.valid()) return std::nullopt;
+      const std::optional<double> fan = fan_sign(mesh_.corners(c.face)[one], c.face, next);
+      if (!fan) return std::nullopt;
+      sign *= *fan;
     }
     return sign;
   }
+  // -1 where faces a and b of v's fan wind differently about v (their patch normals then point to
+  // opposite sides), +1 where alike; nullopt if either is not in the fan.
+  std::optional<double> fan_sign(Vertex v, Face a, Face b) const;
 
   // A walk on M-hat that cannot fail short of the boundary: from `at` (sample `s`) for a 3D
   // length `length` in the unit tangent direction `w`, straight in each patch's chart, the

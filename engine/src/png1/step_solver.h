@@ -80,12 +80,11 @@ class StepSolver {
   // face to its end face (drop_detours), each labelled with the face it leaves.
   const std::vector<SurfacePoint>& crossings() const { return crossings_; }
   // +1 or -1: the sign that carries the patch normal n_from at the last step's start on
-  // continuously to the patch normal n_to at its end. The parity of the twisted edges its walk
-  // crossed (SectionSolver::twist_sign); where it passed a vertex, the sign of n_from . n_to,
-  // which the step's turn check (at most 120 degrees) leaves unambiguous but for turns between 90
-  // and 120 degrees through a vertex of a twisted fan.
-  double carried_sign(const Vec3& n_from, const Vec3& n_to) const {
-    if (const std::optional<double> sign = sections_.twist_sign(crossings_)) return *sign;
+  // continuously to the patch normal n_to at its end, in face `end`. The parity of the twisted
+  // edges and twisted fan passages its walk crossed (SectionSolver::twist_sign); where the
+  // crossings do not tell (faces not of one fan at a vertex), the sign of n_from . n_to.
+  double carried_sign(const Vec3& n_from, const Vec3& n_to, Face end) const {
+    if (const std::optional<double> sign = sections_.twist_sign(crossings_, end)) return *sign;
     return dot(n_from, n_to) < 0.0 ? -1.0 : 1.0;
   }
   // An automatic path's start: at a vertex, the point of the fan face whose wedge holds

@@ -80,7 +80,7 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction, doubl
       const Vec3 xb = surface.position(step.end.face, step.end.bary);
       const Vec3 normal = surface.eval(step.end).normal;
       const Vec3 end_tangent = in_tangent_plane(here.tangent, normal, xb - here.shape.sample.position);
-      const double end_side = twisted ? side * solver_.carried_sign(here.shape.sample.normal, normal) : 1.0;
+      const double end_side = twisted ? side * solver_.carried_sign(here.shape.sample.normal, normal, step.end.face) : 1.0;
       path.add_leg(polyline_.connect(foot, step.end, walked), xb, here.tangent, end_tangent);
       return path.finish(Termination::boundary, s + norm(xb - here.shape.sample.position), step.end, end_tangent,
                          end_side * normal);
@@ -88,7 +88,7 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction, doubl
     const SurfacePoint next_foot = polyline_.project(step.end, step.end_shape.sample.position, step.end_shape.sample.normal,
                                                      step.event ? step.across.face : Face{});
     if (twisted) {
-      side *= solver_.carried_sign(here.shape.sample.normal, step.end_shape.sample.normal);
+      side *= solver_.carried_sign(here.shape.sample.normal, step.end_shape.sample.normal, step.end.face);
       if (step.event && step.across_twisted) side = -side;
     }
     const Vec3& next_tangent = step.event ? step.across_tangent : step.tangent;
