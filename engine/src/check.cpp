@@ -8,6 +8,8 @@
 #include <sstream>
 
 #include "geotrace/accel/closest_point.h"
+#include "geotrace/engine/seed.h"
+#include "geotrace/mesh/errors.h"
 #include "geotrace/mesh/gram.h"
 #include "geotrace/mesh/stats.h"
 #include "png1/tuning.h"
@@ -146,6 +148,7 @@ PathCheck Checker::run() {
   check_lengths();
   if (png1_) check_bounce();
   check_frames();
+  check_end_point();
   const PathPoint& last = path_.points.back();
   if (path_.termination == Termination::boundary && last.point.face.valid() && last.point.face.idx() < mesh_.face_count() &&
       !on_boundary(last.point))
@@ -323,12 +326,11 @@ void Checker::check_bounce() {
 // M-hat point of the last step point; straightest: the last point).
 void Checker::check_end_point() {
   const SurfacePoint& e = path_.end_surface_point;
-  const auto& l = e.bary;
-  if (!e.face.valid() || e.face.idx() >= mesh_.face_count() || !std::isfinite(l[0] + l[1] + l[2]) ||
-      !(std::abs(l[0] + l[1] + l[2] - 1.0) <= pc::png1_bary) ||
-      !(std::min({l[0], l[1], l[2]}) >= -pc::png1_bary))
-    return fail(Kind::end_point, "face " + std::to_string(e.face.idx()) + " (" + number(l[0]) + ", " + number(l[1]) +
-                                     ", " + number(l[2]) + ") is not a point of the mesh");
+  try {
+    check_surface_point(mesh_, e);  // what trace() asks of a start
+  } catch (const InputError& refused) {
+    return fail(Kind::end_point, std::string("refused as a start: ") + refused.what());
+  }
   const auto last = std::find_if(path_.points.rbegin(), path_.points.rend(), [](const PathPoint& q) { return !q.crossing; });
   if (last == path_.points.rend()) return;
   const Vec3 x = png1_ ? model_.surface().position(e.face, e.bary) : mesh_.position(e);
@@ -347,7 +349,6 @@ void Checker::check_frames() {
   };
   frame("start", path_.start_tangent, path_.start_normal);
   frame("end", path_.end_tangent, path_.end_normal);
-  check_end_point();
   if (!request_.options.tangents) {
     if (!path_.tangents.empty()) fail(Kind::frame, std::to_string(path_.tangents.size()) + " tangents, none asked for");
     return;
