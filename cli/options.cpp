@@ -56,6 +56,10 @@ void MeshArguments::add_to(CLI::App& app) {
   app.add_flag("--normalize", normalize, "Scale the mesh into [-1,1]^3 (longest side 2, centred)");
   app.add_flag("--split-nonmanifold", split_nonmanifold,
                "Split non-manifold vertices into one copy per fan instead of rejecting the mesh");
+  CLI::Option* repair = app.add_flag("--repair-normals", repair_normals,
+                                     "Repair normals that fold the smooth surface or tilt it too far from the faces "
+                                     "(the default unless --normals file)");
+  app.add_flag("--no-repair-normals", no_repair_normals, "Use the normals as chosen, folds and all")->excludes(repair);
 }
 
 Model MeshArguments::load() const {
@@ -63,7 +67,10 @@ Model MeshArguments::load() const {
                             .normalize = normalize,
                             .split_nonmanifold = split_nonmanifold,
                             .surface = {.kind = parse_enum<SurfaceKind>(surface).value(),
-                                        .edge_normal = parse_enum<EdgeNormal>(edge_plane).value()}};
+                                        .edge_normal = parse_enum<EdgeNormal>(edge_plane).value()},
+                            .repair_normals = repair_normals      ? std::optional<bool>(true)
+                                              : no_repair_normals ? std::optional<bool>(false)
+                                                                  : std::nullopt};
   try {
     return load_model(path, options);
   } catch (const TopologyError& e) {

@@ -64,6 +64,7 @@ struct MeshArguments {
   std::string edge_plane = "corners";
   bool normalize = false;
   bool split_nonmanifold = false;
+  bool repair_normals = false, no_repair_normals = false;  // neither: on unless --normals file
 
   void add_to(CLI::App& app);
   // Loads the model; errors as the library words them, its option named as this program's flag.

@@ -1,6 +1,7 @@
 # The smooth surface M-hat over the mesh: one PNG1 (or PN) patch per face, built from the mesh
 # and its corner normals (docs/architecture.md says why it is a room of its own).
 add_library(geotrace_surface
+  src/normal_repair.cpp
   src/png1.cpp
 )
 target_compile_features(geotrace_surface PUBLIC cxx_std_20)

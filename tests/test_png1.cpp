@@ -133,13 +133,20 @@ TEST_CASE("PNG1 patches are G1 across every interior edge, plain PN patches are 
                            "moebius_big.ply", "bob_small.ply", "torus.obj"}) {
     const std::string name = file;
     CAPTURE(name);
+    // As chosen, bunny.obj has one corner whose fitted normal folds its PN panel: its two edges
+    // there become creases (shared curve, no common tangent plane). Every other edge is G1.
+    const Model raw = load_model(test::shared_mesh(file), {.repair_normals = false});
+    CHECK(raw.surface().crease_edges() == (name == "bunny.obj" ? 2 : 0));
+    CHECK(raw.surface().folded_corners() == (name == "bunny.obj" ? 1 : 0));
+    max_edge_normal_jump(raw, raw.surface(), true);
+    // Repaired (the default), nothing folds, and the repaired vertices (blended, not split, on
+    // these meshes) keep one normal each: no crease edge at all, G1 everywhere.
     const Model m = load_model(test::shared_mesh(file));
-    const Png1Surface s(m.mesh(), m.normals());
-    // bunny.obj has one corner whose Voronoi normal folds its PN panel: its two edges there
-    // become creases (shared curve, no common tangent plane). Every other edge is G1.
-    CHECK(s.crease_edges() == (name == "bunny.obj" ? 2 : 0));
-    CHECK(s.folded_corners() == (name == "bunny.obj" ? 1 : 0));
-    max_edge_normal_jump(m, s, true);
+    CHECK(m.normal_repair().split == 0);
+    CHECK(m.surface().crease_edges() == 0);
+    CHECK(m.surface().folded_corners() == 0);
+    CHECK(m.normal_repair().vertices == (name == "bunny.obj" ? 9u : name == "spot_low_resolution.obj" ? 1u : name == "hand_lowres.obj" ? 2u : 0u));
+    max_edge_normal_jump(m, m.surface(), true);
   }
   const Model klein = model_of(make_klein_bottle(60, 24), NormalSource::voronoi);
   const Png1Surface ks(klein.mesh(), klein.normals());

@@ -76,7 +76,10 @@ Model make_model(TriangleSoup soup, const LoadOptions& options) {
   }
   group.wait();
   return_free_heap();
-  model.surface_ = Png1Surface(mesh, model.normals_, options.surface);
+  if (options.repairs_normals())
+    model.surface_ = repair_normals(mesh, model.normals_, options.surface, model.repair_);
+  else
+    model.surface_ = Png1Surface(mesh, model.normals_, options.surface);
   return model;
 }
 

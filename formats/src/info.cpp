@@ -19,6 +19,23 @@ nlohmann::json fit_fallback_counts(const CornerNormals& normals) {
   return reasons;
 }
 
+// What the normal repair did (normal_repair.h); applied false and zeros where it was off.
+nlohmann::json repair_json(const NormalRepairReport& r) {
+  nlohmann::json reasons = nlohmann::json::object();
+  for (std::size_t i = 0; i < repair_reasons; ++i) reasons[to_string(RepairReason(i))] = r.reasons[i];
+  return {{"applied", r.applied},
+          {"folded_corners_before", r.folded_corners_before},
+          {"invalid_patches_before", r.invalid_patches_before},
+          {"vertices", r.vertices},
+          {"corners", r.corners},
+          {"reasons", reasons},
+          {"blended", r.blended},
+          {"split", r.split},
+          {"patches_checked", r.patches_checked},
+          {"rounds", r.rounds},
+          {"invalid_patches_after", r.invalid_patches_after}};
+}
+
 nlohmann::json info_document(const Model& model) {
   const MeshStats s = compute_stats(model.mesh());
   nlohmann::json components = nlohmann::json::array();
@@ -59,6 +76,7 @@ nlohmann::json info_document(const Model& model) {
       {"normal_fit_fallback_reasons", fit_fallback_counts(model.normals())},
       {"surface", to_string(model.surface().kind())},
       {"folded_corners", model.surface().folded_corners()},
+      {"normal_repair", repair_json(model.normal_repair())},
       {"crease_edges", model.surface().crease_edges()},
       {"component_details", components},
   };
@@ -104,6 +122,16 @@ std::string info_text(const Model& model) {
   o << "\n";
   row("surface") << to_string(model.surface().kind()) << " (" << model.surface().folded_corners()
                   << " folded corners use the face normal, " << model.surface().crease_edges() << " crease edges)\n";
+  const NormalRepairReport& r = model.normal_repair();
+  row("normal repair");
+  if (!r.applied) {
+    o << "off\n";
+  } else {
+    o << r.vertices << " vertices (" << r.corners << " corners): ";
+    for (std::size_t i = 0; i < repair_reasons; ++i) o << (i ? ", " : "") << r.reasons[i] << " " << to_string(RepairReason(i));
+    o << "; " << r.blended << " blended, " << r.split << " split; " << r.folded_corners_before << " folded corners and "
+      << r.invalid_patches_before << " invalid patches before, " << r.invalid_patches_after << " after\n";
+  }
   row("mean edge length") << s.mean_edge_length << "\n";
   row("bbox min") << s.bbox_min.x << " " << s.bbox_min.y << " " << s.bbox_min.z << "\n";
   row("bbox max") << s.bbox_max.x << " " << s.bbox_max.y << " " << s.bbox_max.z << "\n";

@@ -22,20 +22,23 @@ class Model:
     to each vertex's two-ring), "file", "voronoi" (area-weighted averages) or "fitted". normalize: map into [-1, 1]^3. split_nonmanifold:
     split non-manifold vertices instead of refusing them. surface: "png1" or "pn" (plain PN
     triangles, for comparison). edge_plane: "corners" or "faces" (docs/mathematics.md §3.3).
+    repair_normals: True repairs the normals that fold M-hat or tilt it too far from the faces
+    (docs/mathematics.md §3.4), False keeps them as chosen; None (the default) repairs unless
+    normals="file". What it changed is in info()["normal_repair"].
     """
 
     def __init__(self, V, F, N=None, normals="auto", normalize=False, split_nonmanifold=False,
-                 surface="png1", edge_plane="corners"):
+                 surface="png1", edge_plane="corners", repair_normals=None):
         self._core = _geotrace._Model.from_arrays(V, F, N, normals, normalize, split_nonmanifold,
-                                                  surface, edge_plane)
+                                                  surface, edge_plane, repair_normals)
 
     @classmethod
     def load(cls, path, normals="auto", normalize=False, split_nonmanifold=False, surface="png1",
-             edge_plane="corners"):
+             edge_plane="corners", repair_normals=None):
         """Reads an OBJ, PLY or OFF file (what `geotrace info` reads)."""
         model = cls.__new__(cls)
         model._core = _geotrace._Model.load(str(path), normals, normalize, split_nonmanifold,
-                                            surface, edge_plane)
+                                            surface, edge_plane, repair_normals)
         return model
 
     def info(self):

@@ -31,7 +31,12 @@ using ModelPtr = std::shared_ptr<const Model>;
 struct LoadArguments {
   std::string normals, surface, edge_plane;
   bool normalize, split_nonmanifold;
-  LoadOptions options() const { return load_options(normals, normalize, split_nonmanifold, surface, edge_plane); }
+  std::optional<bool> repair_normals;
+  LoadOptions options() const {
+    LoadOptions o = load_options(normals, normalize, split_nonmanifold, surface, edge_plane);
+    o.repair_normals = repair_normals;
+    return o;
+  }
 };
 
 // Runs `build` without the GIL, its load errors worded with the keyword arguments.
@@ -272,18 +277,22 @@ void bind_model(py::module_& m) {
       .def_static(
           "load",
           [](const std::string& path, const std::string& normals, bool normalize, bool split_nonmanifold,
-             const std::string& surface, const std::string& edge_plane) {
-            return std::const_pointer_cast<Model>(load(path, {normals, surface, edge_plane, normalize, split_nonmanifold}));
+             const std::string& surface, const std::string& edge_plane, std::optional<bool> repair_normals) {
+            return std::const_pointer_cast<Model>(
+                load(path, {normals, surface, edge_plane, normalize, split_nonmanifold, repair_normals}));
           },
-          "path"_a, "normals"_a, "normalize"_a, "split_nonmanifold"_a, "surface"_a, "edge_plane"_a)
+          "path"_a, "normals"_a, "normalize"_a, "split_nonmanifold"_a, "surface"_a, "edge_plane"_a,
+          "repair_normals"_a = py::none())
       .def_static(
           "from_arrays",
           [](const py::object& V, const py::object& F, const py::object& N, const std::string& normals, bool normalize,
-             bool split_nonmanifold, const std::string& surface, const std::string& edge_plane) {
+             bool split_nonmanifold, const std::string& surface, const std::string& edge_plane,
+             std::optional<bool> repair_normals) {
             return std::const_pointer_cast<Model>(
-                from_arrays(V, F, N, {normals, surface, edge_plane, normalize, split_nonmanifold}));
+                from_arrays(V, F, N, {normals, surface, edge_plane, normalize, split_nonmanifold, repair_normals}));
           },
-          "V"_a, "F"_a, "N"_a, "normals"_a, "normalize"_a, "split_nonmanifold"_a, "surface"_a, "edge_plane"_a)
+          "V"_a, "F"_a, "N"_a, "normals"_a, "normalize"_a, "split_nonmanifold"_a, "surface"_a, "edge_plane"_a,
+          "repair_normals"_a = py::none())
       .def("info_json", [](const Model& model) { return info_json(model); })
       .def_property_readonly("vertex_count", [](const Model& model) { return model.mesh().vertex_count(); })
       .def_property_readonly("face_count", [](const Model& model) { return model.mesh().face_count(); })

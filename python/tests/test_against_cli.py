@@ -97,6 +97,19 @@ def test_info_is_the_cli_document(binary):
     assert m.mean_edge_length == m.info()["mean_edge_length"]
 
 
+@pytest.mark.parametrize("repair", [None, True, False])
+def test_repair_normals_is_the_programs(binary, repair):
+    """repair_normals=None/True/False is the program's default, --repair-normals and
+    --no-repair-normals; spot has one vertex whose fitted normal grazes a face (§3.4)."""
+    m = geotrace.Model.load(SPOT, repair_normals=repair)
+    flags = {None: [], True: ["--repair-normals"], False: ["--no-repair-normals"]}[repair]
+    assert m.info() == cli_json(binary, "info", SPOT, "--json", *flags)
+    report = m.info()["normal_repair"]
+    assert report["applied"] == (repair is not False)
+    assert report["vertices"] == (0 if repair is False else 1)
+    assert m.info()["folded_corners"] == 0
+
+
 def test_threads_do_not_change_the_result():
     m = geotrace.Model.load(SPOT)
     a = m.trace(np.arange(0, 800, 40), length=1.0, n_directions=12, threads=1)

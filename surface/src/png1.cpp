@@ -46,24 +46,29 @@ bool parallel(const Vec3& a, const Vec3& b) { return norm(cross(a, b)) <= 1e-12;
 // the normal). Such a corner takes its face's flat normal, in that face only; the neighbours see
 // it (patch_normal) and treat the shared edge as a crease, so the boundary curve stays shared.
 // Returns how many corners fold.
+std::uint8_t face_flags(const HalfedgeMesh& mesh, const CornerNormals& normals, Face f, std::uint8_t flipped_bit,
+                        std::uint8_t folded_bit) {
+  const auto& cv = mesh.corners(f);
+  const double orientation = mesh.flipped(f) ? -1.0 : 1.0;
+  const Vec3 P[3] = {mesh.position(cv[0]), mesh.position(cv[1]), mesh.position(cv[2])};
+  std::uint8_t bits = mesh.flipped(f) ? flipped_bit : 0u;
+  for (int a = 0; a < 3; ++a) {
+    const int b = (a + 1) % 3, c = (a + 2) % 3;
+    const Vec3& n = normals.at(f, a);
+    const double turn = orientation * dot(cross(pn_tangent(P[a], P[b], n) - P[a], pn_tangent(P[a], P[c], n) - P[a]), n);
+    if (!(turn > 0.0)) bits |= std::uint8_t(folded_bit << a);
+  }
+  return bits;
+}
+
 std::size_t flag_faces(const HalfedgeMesh& mesh, const CornerNormals& normals, std::uint8_t flipped_bit,
                        std::uint8_t folded_bit, std::vector<std::uint8_t>& flags) {
   const std::size_t nf = mesh.face_count();
   tbb::combinable<std::size_t> folded;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf), [&](const tbb::blocked_range<std::size_t>& range) {
     for (std::size_t fi = range.begin(); fi != range.end(); ++fi) {
-      const Face f{std::uint32_t(fi)};
-      const auto& cv = mesh.corners(f);
-      const double orientation = mesh.flipped(f) ? -1.0 : 1.0;
-      const Vec3 P[3] = {mesh.position(cv[0]), mesh.position(cv[1]), mesh.position(cv[2])};
-      std::uint8_t bits = mesh.flipped(f) ? flipped_bit : 0u;
-      for (int a = 0; a < 3; ++a) {
-        const int b = (a + 1) % 3, c = (a + 2) % 3;
-        const Vec3& n = normals.at(f, a);
-        const double turn = orientation * dot(cross(pn_tangent(P[a], P[b], n) - P[a], pn_tangent(P[a], P[c], n) - P[a]), n);
-        if (!(turn > 0.0)) bits |= std::uint8_t(folded_bit << a), ++folded.local();
-      }
-      flags[fi] = bits;
+      flags[fi] = face_flags(mesh, normals, Face{std::uint32_t(fi)}, flipped_bit, folded_bit);
+      folded.local() += std::size_t(std::popcount(unsigned(flags[fi] / folded_bit) & 7u));
     }
   });
   return folded.combine([](std::size_t x, std::size_t y) { return x + y; });
@@ -216,6 +221,24 @@ Png1Surface::Png1Surface(const HalfedgeMesh& mesh, const CornerNormals& normals,
       creases.local() += build_patch(mesh, normals, Face{std::uint32_t(fi)}, options);
   });
   crease_edges_ = creases.combine([](std::size_t x, std::size_t y) { return x + y; }) / 2;  // seen from both faces
+}
+
+void Png1Surface::rebuild(const HalfedgeMesh& mesh, const CornerNormals& normals, std::span<const Face> faces,
+                          const SurfaceOptions& options) {
+  // Pass 1 for all the faces before pass 2 for any: a face's creases read its neighbours' fold
+  // bits, and every neighbour whose patch normals can have changed is in the list too.
+  for (const Face f : faces) flags_[f.idx()] = face_flags(mesh, normals, f, kFlipped, kFoldedCorner);
+  for (const Face f : faces) {
+    patches_[f.idx()].~Patch();
+    build_patch(mesh, normals, f, options);
+  }
+  folded_corners_ = 0;
+  std::size_t crease_sides = 0;
+  for (const std::uint8_t bits : flags_) {
+    folded_corners_ += std::size_t(std::popcount(unsigned(bits / kFoldedCorner) & 7u));
+    crease_sides += std::size_t(std::popcount(unsigned(bits) & 7u));
+  }
+  crease_edges_ = crease_sides / 2;
 }
 
 std::size_t Png1Surface::build_patch(const HalfedgeMesh& mesh, const CornerNormals& normals, Face f,

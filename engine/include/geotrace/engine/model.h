@@ -8,11 +8,13 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "geotrace/accel/embree_scene.h"
 #include "geotrace/mesh/build.h"
 #include "geotrace/mesh/normals.h"
+#include "geotrace/surface/normal_repair.h"
 #include "geotrace/surface/png1.h"
 #include "geotrace/mesh/soup.h"
 
@@ -23,6 +25,12 @@ struct LoadOptions {
   bool normalize = false;          // map into [-1,1]^3 (longest bbox side 2, centred)
   bool split_nonmanifold = false;  // split non-manifold vertices instead of rejecting them
   SurfaceOptions surface;          // the smooth surface built over the mesh
+  // Repair the normals that fold M-hat (normal_repair.h, docs/mathematics.md §3.4): true or
+  // false, or nullopt (the default) for on unless `normals` is NormalSource::file, whose
+  // normals the user asked for as they are. NormalSource::automatic is repaired even where it
+  // picks the file's normals.
+  std::optional<bool> repair_normals;
+  bool repairs_normals() const noexcept { return repair_normals.value_or(normals != NormalSource::file); }
 };
 
 class Model {
@@ -38,6 +46,8 @@ class Model {
   const BuildReport& report() const noexcept { return report_; }
   const CornerNormals& normals() const noexcept { return normals_; }
   const Png1Surface& surface() const noexcept { return surface_; }
+  // What the normal repair changed (applied false where LoadOptions turned it off).
+  const NormalRepairReport& normal_repair() const noexcept { return repair_; }
   // Embree's BVH over the flat mesh: projection onto M, closest points, rays. Always present.
   const TriangleScene& scene() const noexcept { return *scene_; }
   bool file_has_normals() const noexcept { return file_has_normals_; }  // every face corner had one
@@ -53,6 +63,7 @@ class Model {
   BuildReport report_;
   CornerNormals normals_;
   Png1Surface surface_;
+  NormalRepairReport repair_;
   std::unique_ptr<TriangleScene> scene_;  // views mesh_'s positions and corners: declared after it, destroyed first
   bool file_has_normals_ = false;
   double scale_ = 1.0;

@@ -109,6 +109,13 @@ class Png1Surface {
     return {corner_point(f, k), p.b[after][2], p.a[next][0], corner_point(f, next)};
   }
 
+  // Builds the patches of `faces` again over changed normals (normal_repair.h): the list must
+  // hold every face with a corner at a vertex whose normals changed (a face's creases depend on
+  // its neighbours' normals at their shared vertices, so those neighbours are in it too); the
+  // counts are taken again over all faces. O(F) for the counts, serial.
+  void rebuild(const HalfedgeMesh& mesh, const CornerNormals& normals, std::span<const Face> faces,
+               const SurfaceOptions& options = {});
+
   SurfaceKind kind() const noexcept { return kind_; }
   std::size_t face_count() const noexcept { return face_count_; }
   std::size_t folded_corners() const noexcept { return folded_corners_; }
