@@ -14,6 +14,7 @@ add_executable(geotrace_tests
   test_accel.cpp
   test_cli.cpp
   test_png1.cpp
+  test_normal_repair.cpp
   test_straightest.cpp
   test_trace.cpp
   test_expmap.cpp

@@ -9,8 +9,8 @@
 //
 // repair_normals() checks every corner and every patch at risk, and changes the normals of the
 // vertices at fault, one vertex at a time and only as far as needed, in levels:
-//   1-4  blend the vertex normal toward its one-ring's angle-weighted face normal (a quarter
-//        of the way, half, three quarters, all of it);
+//   1-4  blend the vertex normal toward the axis of the narrowest cone about its fan's face
+//        normals (a quarter of the way, half, three quarters, all of it);
 //   5-7  split the vertex's normal per crease sector: the fan is cut at the edges whose faces
 //        meet at more than 60 degrees (level 5), 30 degrees (6), or at every edge (7: each
 //        corner takes its face's own normal, a flat corner). Each sector's normal is its faces'
