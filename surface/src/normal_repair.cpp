@@ -84,18 +84,19 @@ void fan_normals(const CornerNormals& normals, const Fan& fan, std::vector<Vec3>
   for (const FanFace& ff : fan.faces) out.push_back(ff.sigma * normals.at(ff.face, ff.corner));
 }
 
-// The corner criterion at v for fan-sense normals n; sets `folded` if a corner is on the back
-// of its face.
-bool corners_pass(const Fan& fan, const std::vector<Vec3>& n, bool& folded) {
-  bool pass = true;
-  folded = false;
-  for (std::size_t i = 0; i < fan.faces.size(); ++i) {
-    if (!has_normal(fan.faces[i].m)) continue;
-    const double c = dot(n[i], fan.faces[i].m);
-    if (!(c >= kCornerMin)) pass = false;
-    if (!(c > 0.0)) folded = true;
-  }
-  return pass;
+// The corner criterion for corner normal n of a face with normal m (both in one sense): 0 if it
+// passes (or the face has no normal), 1 if it grazes the face, 2 if it is on the back of it.
+int corner_fault(const Vec3& n, const Vec3& m) {
+  if (!has_normal(m)) return 0;
+  const double c = dot(n, m);
+  return !(c > 0.0) ? 2 : !(c >= kCornerMin) ? 1 : 0;
+}
+
+// The corner criterion at v for fan-sense normals n.
+bool corners_pass(const Fan& fan, const std::vector<Vec3>& n) {
+  for (std::size_t i = 0; i < fan.faces.size(); ++i)
+    if (corner_fault(n[i], fan.faces[i].m)) return false;
+  return true;
 }
 
 // Sector normal of fan faces [first, last] (indices mod the fan size): their angle-weighted
@@ -248,10 +249,12 @@ void store(const HalfedgeMesh& mesh, CornerNormals& normals, Vertex v, const Fan
 
 }  // namespace
 
-bool patch_is_valid(const HalfedgeMesh& mesh, const CornerNormals& normals, const Png1Surface& surface, Face f,
-                    RepairReason& why, bool& sampled) {
+namespace {
+
+// patch_is_valid() for face f with normal nf.
+bool patch_valid(const HalfedgeMesh& mesh, const CornerNormals& normals, const Png1Surface& surface, Face f,
+                 const Vec3& nf, RepairReason& why, bool& sampled) {
   sampled = false;
-  const Vec3 nf = mesh.face_normal(f);
   if (!has_normal(nf)) return true;
   if (!(surface.is_crease(f, 0) || surface.is_crease(f, 1) || surface.is_crease(f, 2))) {
     // The risk: the largest tilt of a corner normal (its sine) times the face's aspect (its
@@ -303,6 +306,13 @@ bool patch_is_valid(const HalfedgeMesh& mesh, const CornerNormals& normals, cons
   return true;
 }
 
+}  // namespace
+
+bool patch_is_valid(const HalfedgeMesh& mesh, const CornerNormals& normals, const Png1Surface& surface, Face f,
+                    RepairReason& why, bool& sampled) {
+  return patch_valid(mesh, normals, surface, f, mesh.face_normal(f), why, sampled);
+}
+
 Png1Surface repair_normals(const HalfedgeMesh& mesh, CornerNormals& normals, const SurfaceOptions& options,
                            NormalRepairReport& report) {
   report = NormalRepairReport{};
@@ -311,30 +321,29 @@ Png1Surface repair_normals(const HalfedgeMesh& mesh, CornerNormals& normals, con
   report.folded_corners_before = surface.folded_corners();
   const std::size_t nv = mesh.vertex_count(), nf = mesh.face_count();
 
-  // The corner criterion at every vertex, in parallel; the failures in vertex order.
-  std::vector<std::uint8_t> corner_fail(nv, 0);
-  tbb::enumerable_thread_specific<std::pair<Fan, std::vector<Vec3>>> scratch;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv), [&](const tbb::blocked_range<std::size_t>& r) {
-    auto& [fan, n] = scratch.local();
-    for (std::size_t v = r.begin(); v != r.end(); ++v) {
-      if (!mesh.is_referenced(Vertex(std::uint32_t(v)))) continue;
-      gather_fan(mesh, Vertex(std::uint32_t(v)), fan);
-      fan_normals(normals, fan, n);
-      bool folded = false;
-      if (!corners_pass(fan, n, folded)) corner_fail[v] = folded ? 2 : 1;
-    }
-  });
-  // The patch criterion on every face at risk, in parallel.
-  std::vector<std::uint8_t> patch_fail(nf, 0);  // 1 + RepairReason
+  // Both criteria on every face, in one parallel pass: the corner criterion on each corner
+  // (corner_bits, 2 bits a corner: its corner_fault), the patch criterion on the patches at risk.
+  std::vector<std::uint8_t> corner_bits(nf, 0), patch_fail(nf, 0);  // patch_fail: 1 + RepairReason
   tbb::enumerable_thread_specific<std::size_t> checked(0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t f = r.begin(); f != r.end(); ++f) {
+    for (std::size_t fi = r.begin(); fi != r.end(); ++fi) {
+      const Face f{std::uint32_t(fi)};
+      const Vec3 nf_f = mesh.face_normal(f);
+      for (int i = 0; i < 3; ++i) corner_bits[fi] |= std::uint8_t(corner_fault(normals.at(f, i), nf_f) << (2 * i));
       RepairReason why{};
       bool sampled = false;
-      if (!patch_is_valid(mesh, normals, surface, Face(std::uint32_t(f)), why, sampled)) patch_fail[f] = std::uint8_t(1 + int(why));
+      if (!patch_valid(mesh, normals, surface, f, nf_f, why, sampled)) patch_fail[fi] = std::uint8_t(1 + int(why));
       checked.local() += sampled;
     }
   });
+  // A vertex fails the corner criterion where any of its corners does (2: one folds), in
+  // vertex order.
+  std::vector<std::uint8_t> corner_fail(nv, 0);
+  for (std::size_t fi = 0; fi < nf; ++fi)
+    for (int i = 0; corner_bits[fi] && i < 3; ++i) {
+      std::uint8_t& worst = corner_fail[mesh.corners(Face(std::uint32_t(fi)))[std::size_t(i)].idx()];
+      worst = std::max(worst, std::uint8_t((corner_bits[fi] >> (2 * i)) & 3u));
+    }
   for (const std::size_t c : checked) report.patches_checked += c;
   std::vector<Face> failing;
   for (std::size_t f = 0; f < nf; ++f)
@@ -355,10 +364,9 @@ Png1Surface repair_normals(const HalfedgeMesh& mesh, CornerNormals& normals, con
     }
     if (!fresh && t.level >= repair_max_level) return false;
     int l = std::max(level, fresh ? 1 : t.level + 1);
-    bool folded = false;
     for (; l < repair_max_level; ++l) {
       level_normals(fan, t.original, l, n);
-      if (corners_pass(fan, n, folded)) break;
+      if (corners_pass(fan, n)) break;
     }
     if (l >= repair_max_level) level_normals(fan, t.original, l = repair_max_level, n);
     t.level = l;
