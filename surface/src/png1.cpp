@@ -2,7 +2,6 @@
 
 #include <sys/mman.h>
 #include <tbb/blocked_range.h>
-#include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -45,7 +44,6 @@ bool parallel(const Vec3& a, const Vec3& b) { return norm(cross(a, b)) <= 1e-12;
 // where corner i's PN panel folds: its two tangent points leave the corner on the wrong side of
 // the normal). Such a corner takes its face's flat normal, in that face only; the neighbours see
 // it (patch_normal) and treat the shared edge as a crease, so the boundary curve stays shared.
-// Returns how many corners fold.
 std::uint8_t face_flags(const HalfedgeMesh& mesh, const CornerNormals& normals, Face f, std::uint8_t flipped_bit,
                         std::uint8_t folded_bit) {
   const auto& cv = mesh.corners(f);
@@ -61,17 +59,12 @@ std::uint8_t face_flags(const HalfedgeMesh& mesh, const CornerNormals& normals, 
   return bits;
 }
 
-std::size_t flag_faces(const HalfedgeMesh& mesh, const CornerNormals& normals, std::uint8_t flipped_bit,
-                       std::uint8_t folded_bit, std::vector<std::uint8_t>& flags) {
-  const std::size_t nf = mesh.face_count();
-  tbb::combinable<std::size_t> folded;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf), [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t fi = range.begin(); fi != range.end(); ++fi) {
+void flag_faces(const HalfedgeMesh& mesh, const CornerNormals& normals, std::uint8_t flipped_bit, std::uint8_t folded_bit,
+                std::vector<std::uint8_t>& flags) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.face_count()), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t fi = range.begin(); fi != range.end(); ++fi)
       flags[fi] = face_flags(mesh, normals, Face{std::uint32_t(fi)}, flipped_bit, folded_bit);
-      folded.local() += std::size_t(std::popcount(unsigned(flags[fi] / folded_bit) & 7u));
-    }
   });
-  return folded.combine([](std::size_t x, std::size_t y) { return x + y; });
 }
 
 // Face f's flags byte during pass 2, which sets each face's crease bits while its neighbours
@@ -214,13 +207,11 @@ Png1Surface::Png1Surface(const HalfedgeMesh& mesh, const CornerNormals& normals,
   face_corners_ = mesh.face_corners();
   flags_.assign(nf, 0);
   patches_.reset(allocate_patches(nf));
-  folded_corners_ = flag_faces(mesh, normals, kFlipped, kFoldedCorner, flags_);
-  tbb::combinable<std::size_t> creases;
+  flag_faces(mesh, normals, kFlipped, kFoldedCorner, flags_);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nf), [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t fi = range.begin(); fi != range.end(); ++fi)
-      creases.local() += build_patch(mesh, normals, Face{std::uint32_t(fi)}, options);
+    for (std::size_t fi = range.begin(); fi != range.end(); ++fi) build_patch(mesh, normals, Face{std::uint32_t(fi)}, options);
   });
-  crease_edges_ = creases.combine([](std::size_t x, std::size_t y) { return x + y; }) / 2;  // seen from both faces
+  count_flags();
 }
 
 void Png1Surface::rebuild(const HalfedgeMesh& mesh, const CornerNormals& normals, std::span<const Face> faces,
@@ -232,16 +223,20 @@ void Png1Surface::rebuild(const HalfedgeMesh& mesh, const CornerNormals& normals
     patches_[f.idx()].~Patch();
     build_patch(mesh, normals, f, options);
   }
+  count_flags();
+}
+
+void Png1Surface::count_flags() noexcept {
   folded_corners_ = 0;
   std::size_t crease_sides = 0;
   for (const std::uint8_t bits : flags_) {
     folded_corners_ += std::size_t(std::popcount(unsigned(bits / kFoldedCorner) & 7u));
     crease_sides += std::size_t(std::popcount(unsigned(bits) & 7u));
   }
-  crease_edges_ = crease_sides / 2;
+  crease_edges_ = crease_sides / 2;  // seen from both faces
 }
 
-std::size_t Png1Surface::build_patch(const HalfedgeMesh& mesh, const CornerNormals& normals, Face f,
+void Png1Surface::build_patch(const HalfedgeMesh& mesh, const CornerNormals& normals, Face f,
                                      const SurfaceOptions& options) {
   const Folds fold{flags_, kFoldedCorner};
   Patch& p = *new (&patches_[f.idx()]) Patch;
@@ -263,7 +258,6 @@ std::size_t Png1Surface::build_patch(const HalfedgeMesh& mesh, const CornerNorma
     T[b][a] = boundary_tangent(P[b], P[a], N[b], edges.other_at(k, 1));
   }
   sub_patch_rows(kind_, P, N, T, edges.normal, flat, p.a, p.b);
-  return std::size_t(std::popcount(unsigned(edges.creases)));
 }
 
 namespace {

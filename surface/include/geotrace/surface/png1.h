@@ -150,9 +150,10 @@ class Png1Surface {
   };
   static Patch* allocate_patches(std::size_t n);
   // Constructs face f's patch in patches_ and sets its crease bits (corners whose PN panel
-  // folds, flagged in flags_, use their face's flat normal); returns how many of its edges are
-  // creases.
-  std::size_t build_patch(const HalfedgeMesh& mesh, const CornerNormals& normals, Face f, const SurfaceOptions& options);
+  // folds, flagged in flags_, use their face's flat normal).
+  void build_patch(const HalfedgeMesh& mesh, const CornerNormals& normals, Face f, const SurfaceOptions& options);
+  // folded_corners_ and crease_edges_ from the flags (each crease edge is flagged by both faces).
+  void count_flags() noexcept;
   ShapeSample shape_by_differences(Face f, const std::array<double, 3>& l) const noexcept;
   // The unit normal for the tangent vectors du, dv at l: their cross product n, or where they are
   // parallel (a cusp: the corner of a folded panel whose two edges are creases along one line,
