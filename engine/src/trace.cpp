@@ -18,17 +18,9 @@ namespace {
 // (docs/mathematics.md §4.2).
 constexpr double tangent_tolerance = 1e-9;
 
-}  // namespace
-
-namespace {
-
 bool automatic_steps(Method method, const TraceOptions& options) {
   return method == Method::png1 && options.control == StepControl::automatic;
 }
-
-}  // namespace
-
-namespace {
 
 void check_length_value(double length) {
   if (!(length > 0.0) || !std::isfinite(length))
