@@ -362,6 +362,38 @@ TEST_CASE("a path reaching the boundary stops exactly on a boundary edge") {
   CHECK(random_traces(hand, 30, 3.0, 0.25, 6) == 0);
 }
 
+TEST_CASE("a long fixed step that meets a boundary loop the geodesic passes by does not end the path there") {
+  if (test::skip_without_shared_meshes()) return;
+  // bench_robust's teapot detours (issue 23): steps of about 1.6 h whose first or later section
+  // met a boundary loop and ended the path there, the polyline on M running 2.4-9 times the M-hat
+  // length through vertex fans to reach it. With v:217's step the path ended after 0.286; now it
+  // runs 0.71 before it reaches the boundary. (Where it does depends on the step: these
+  // geodesics graze the boundary loops, and at an eighth of the step v:217's runs 1.0.)
+  struct Case {
+    const char* seed;
+    double angle, length, step;
+  };
+  const Case cases[] = {
+      {"v:217", 195.50414340781708, 25.828224729470705, 0.30755448427032173},
+      {"v:3629", 188.28212261896454, 59.992011466051331, 0.29811434441835122},
+      {"f:3881:0.44219546622839956,0.05484560276410344,0.502958931007497", 112.84856886734391, 19.396572142078892,
+       0.31174468662736238},
+  };
+  const Model m = load_model(test::shared_mesh("teapot.obj"), {.split_nonmanifold = true});
+  const MeshStats st = compute_stats(m.mesh());
+  for (const Case& c : cases) {
+    CAPTURE(std::string(c.seed));
+    const SurfacePoint p = resolve_seed(m, parse_seed(c.seed));
+    const PathRequest request{Method::png1, p, direction_at_angle(m, p, c.angle),
+                              {.length = c.length, .step = Step::absolute(c.step), .control = StepControl::fixed, .max_steps = 1000}};
+    GeodesicPath path;
+    CHECK(trace_and_check(m, request, norm(st.bbox_max - st.bbox_min), &path) == 0);  // detour included
+    CHECK(path.termination == Termination::boundary);
+    // The polyline on M follows the M-hat curve (the check's bound is 1.2 x + 2 h).
+    CHECK(path.length_mesh < 1.05 * path.length_surface);
+  }
+}
+
 TEST_CASE("bad directions and options are errors, not paths") {
   const Model m = exact(make_icosphere(2));
   const SurfacePoint p = resolve_seed(m.mesh(), parse_seed("v:0"));

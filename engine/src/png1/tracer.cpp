@@ -75,9 +75,19 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction, doubl
     if (step.kind == StepResult::Kind::degenerate) return finish(Termination::degenerate, s, step.message);
     const WalkedStep walked{solver_.crossings(), step.end.face, here.tangent, step.length};
     if (step.kind == StepResult::Kind::boundary) {
+      const Vec3 xb = surface.position(step.end.face, step.end.bary);
+      // A fixed step's section is the normal section of its start, which leaves the geodesic by
+      // O(delta^3): a long one can meet a boundary loop that the geodesic passes by (teapot.obj,
+      // docs/mathematics.md §4.5). So the boundary is approached in steps of half the distance
+      // to it, each from its own tangent, and the path ends there only once a step no longer
+      // than the shortest halving (delta / 2^halvings) still meets it.
+      const double reach = norm(xb - here.shape.sample.position);
+      if (!automatic() && !step.walked && reach > std::ldexp(delta0, -tuning_.halvings)) {
+        wanted = 0.5 * reach;
+        continue;
+      }
       // The last point is the M-hat boundary point's parametric twin: exactly on the boundary edge.
       // Its tangent: the step's start tangent in the tangent plane there (first order in the step).
-      const Vec3 xb = surface.position(step.end.face, step.end.bary);
       const Vec3 normal = surface.eval(step.end).normal;
       const Vec3 end_tangent = in_tangent_plane(here.tangent, normal, xb - here.shape.sample.position);
       const double end_side = twisted ? side * solver_.carried_sign(here.shape.sample.normal, normal, step.end.face) : 1.0;
