@@ -63,8 +63,9 @@ double sphere_error(int level, SurfaceKind kind, EdgeNormal edge_normal = EdgeNo
       s, [](const Vec3& x) { return norm(x) - 1.0; }, [](const Vec3& x) { return normalize(x); });
 }
 
-// Checks G1 along every interior edge: both patches give the same point and parallel normals
-// (opposite across twisted edges). Returns the largest normal mismatch seen.
+// Checks G1 along every interior edge: both patches give the same point (crease edges too) and
+// parallel normals (opposite across twisted edges; not at creases). Returns the largest normal
+// mismatch seen.
 double max_edge_normal_jump(const Model& m, const Png1Surface& s, bool expect_g1) {
   const HalfedgeMesh& mesh = m.mesh();
   double worst_jump = 0.0, worst_gap = 0.0;
@@ -75,7 +76,7 @@ double max_edge_normal_jump(const Model& m, const Png1Surface& s, bool expect_g1
     const int ia = mesh.corner_index(h);
     const int ib = mesh.corner_index(mesh.next(h));
     const int k = ib == (ia + 1) % 3 ? ia : ib;  // the edge's index in f
-    if (s.is_crease(f, k)) continue;
+    const bool crease = s.is_crease(f, k);
     for (double t : {0.0, 1e-7, 0.1, 0.3, 0.5, 0.77, 0.9, 1 - 1e-7, 1.0}) {
       SurfacePoint p{f, {0.0, 0.0, 0.0}};
       p.bary[ia] = 1 - t;
@@ -83,6 +84,7 @@ double max_edge_normal_jump(const Model& m, const Png1Surface& s, bool expect_g1
       const SurfacePoint q = map_across_edge(mesh, h, p);
       const SurfaceSample a = s.eval(p), b = s.eval(q);
       worst_gap = std::max(worst_gap, norm(a.position - b.position));
+      if (crease) continue;
       const double sign = mesh.twisted(Edge{std::uint32_t(e)}) ? -1.0 : 1.0;
       worst_jump = std::max(worst_jump, norm(a.normal - sign * b.normal));
     }
@@ -152,6 +154,45 @@ TEST_CASE("PNG1 patches are G1 across every interior edge, plain PN patches are 
   const Png1Surface ks(klein.mesh(), klein.normals());
   CHECK(ks.folded_corners() == 0);
   max_edge_normal_jump(klein, ks, true);
+}
+
+TEST_CASE("the boundary curve is shared across a crease edge wherever its crease line points") {
+  // Two faces meeting along edge P0 P1 (the y axis), with corner normals at P0 that differ per
+  // face: a crease there, whose line cross(n, n') is the x axis, perpendicular to the edge. Each
+  // face turns that line toward P1 to place its boundary tangent point; the turn is a tie here.
+  // Taken each face's own normal first, the two faces' lines had opposite signs and the edge's
+  // curve bent to +x in one face and to -x in the other, 0.27 apart along the edge (the C0 break
+  // fuzz_trace found on a PN surface, regressions/trace/issue23_surface_off_crease_line_*).
+  TriangleSoup soup;
+  soup.positions = {{0, 0, 0}, {0, 1, 0}, {1, 0.5, 0}, {-1, 0.5, 0}};
+  const Vec3 up{0, 0, 1}, lean_a = normalize(Vec3{0, 0.5, 1}), lean_b = normalize(Vec3{0, -0.5, 1});
+  const std::array<std::uint32_t, 3> a{0, 2, 1}, b{0, 1, 3};
+  const std::array<Vec3, 3> na{lean_a, up, up}, nb{lean_b, up, up};
+  soup.add_polygon(a, na, 1);
+  soup.add_polygon(b, nb, 2);
+  for (const SurfaceKind kind : {SurfaceKind::png1, SurfaceKind::pn}) {
+    CAPTURE(int(kind));
+    const Model m = make_model(soup, {.normals = NormalSource::file, .surface = {.kind = kind}});
+    CHECK(m.surface().crease_edges() == 1);
+    CHECK(m.surface().folded_corners() == 0);
+    max_edge_normal_jump(m, m.surface(), false);
+    // The curve of the shared edge, from either face: the same control points, bit for bit.
+    const auto curve = [&](Face f) {
+      const auto& c = m.mesh().corners(f);
+      for (int k = 0; k < 3; ++k)
+        if (c[k] == Vertex{0} && c[(k + 1) % 3] == Vertex{1}) return m.surface().edge_curve(f, k);
+        else if (c[k] == Vertex{1} && c[(k + 1) % 3] == Vertex{0}) {
+          auto r = m.surface().edge_curve(f, k);
+          std::swap(r[0], r[3]);
+          std::swap(r[1], r[2]);
+          return r;
+        }
+      FAIL("the faces do not share edge 0 1");
+      return std::array<Vec3, 4>{};
+    };
+    const auto from_a = curve(Face{0}), from_b = curve(Face{1});
+    for (int i = 0; i < 4; ++i) CHECK(from_a[i] == from_b[i]);
+  }
 }
 
 TEST_CASE("PNG1 with corner-normal edge planes converges to the sphere at fourth order") {

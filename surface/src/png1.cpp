@@ -22,12 +22,23 @@ namespace {
 // PN tangent point: P_a plus a third of the edge projected into the tangent plane of N_a.
 Vec3 pn_tangent(const Vec3& pa, const Vec3& pb, const Vec3& na) { return (2.0 * pa + pb - dot(pb - pa, na) * na) / 3.0; }
 
+// Is a before b in a fixed order of vectors (lexicographic)?
+bool before(const Vec3& a, const Vec3& b) {
+  if (a.x != b.x) return a.x < b.x;
+  if (a.y != b.y) return a.y < b.y;
+  return a.z < b.z;
+}
+
 // The shared boundary point t_ab of edge (a, b). At a crease end (the neighbour's normal at a
-// differs from ours) it follows the crease line cross(n_a, n_a'), which both faces compute
-// identically up to sign, so the boundary curve stays shared.
+// differs from ours) it follows the crease line of the two normals. Both faces take the cross
+// product in the same order of the two normals (not ours first), so they compute the same bits
+// and turn it toward b alike: taken ours first, the two products differed in sign (and, with
+// fused multiply-adds, in the last bits), and where the crease line is perpendicular to the edge
+// the test of its side came out differently in the two faces, which then bent the shared edge
+// curve apart (the C0 break of a PN surface, fuzz regression surface_off_crease_line_across_edge).
 Vec3 boundary_tangent(const Vec3& pa, const Vec3& pb, const Vec3& na, const Vec3* na_other) {
   if (na_other) {
-    Vec3 d = cross(na, *na_other);
+    Vec3 d = before(na, *na_other) ? cross(na, *na_other) : cross(*na_other, na);
     const double len = norm(d);
     if (len > 1e-12) {
       d = d / len;
