@@ -394,6 +394,54 @@ TEST_CASE("a long fixed step that meets a boundary loop the geodesic passes by d
   }
 }
 
+TEST_CASE("paths that took detours over folded normals follow M-hat once the normals are repaired") {
+  if (test::skip_without_shared_meshes()) return;
+  // bench_robust's automatic-step detours before the normal repair (issue 23; 2026-12-22, at
+  // ~1e-9 h): on wingnut's folded M-hat no foot along the normal was found, the point fell back
+  // to its parametric twin up to half an edge away, and the polyline on M ran there and back.
+  // Repaired (the default), each path's polyline stays within 2 % + h/2 of its M-hat length.
+  // Over the normals as they were (repair off) none takes a detour now either: a foot along
+  // M-hat's swinging normal more than twice as far as the one-ring's nearest point gives way to
+  // that point (demosthenes' path: 0.330 on M for 0.206 on M-hat before, 0.234 now). Wingnut's
+  // still run 1.10-1.33 times their M-hat length there, through feet along a folded surface's
+  // normal: the repair, not the projection, is what makes them follow M-hat.
+  struct Case {
+    const char* mesh;
+    const char* seed;
+    double angle, length, tolerance;
+  };
+  const Case cases[] = {
+      {"demosthenes-low-res.obj", "f:172:0.20368113955597122,0.66509181420793206,0.13122704623609671", 350.50363649133755,
+       0.41335445055759945, 2.2647886595052304e-09},
+      {"wingnut.obj", "e:1514,1513:0.5149356116560414", 69.146106213155221, 82.262430120564161, 2.2614687322280837e-09},
+      {"wingnut.obj", "e:36,945:0.79072306611891863", 296.29437906411005, 13.13107837200735, 1.9607437869484547e-09},
+      {"wingnut.obj", "f:2695:0.16408508549879741,0.056461226364801331,0.77945368813640126", 6.7103018446413154,
+       2.7212683490561798, 1.2479322492458014e-08},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(std::string(c.seed));
+    for (const bool repair : {true, false}) {
+      CAPTURE(repair);
+      const Model m = load_model(test::shared_mesh(c.mesh), {.split_nonmanifold = true, .repair_normals = repair});
+      const MeshStats st = compute_stats(m.mesh());
+      const SurfacePoint p = resolve_seed(m, parse_seed(c.seed));
+      const PathRequest request{Method::png1, p, direction_at_angle(m, p, c.angle),
+                                {.length = c.length, .control = StepControl::automatic, .tolerance = Length::relative(c.tolerance),
+                                 .max_steps = 1000}};
+      GeodesicPath path;
+      const std::size_t broken = trace_and_check(m, request, norm(st.bbox_max - st.bbox_min), &path);
+      const double ratio = path.length_mesh / (1.02 * path.length_surface + 0.5 * m.mean_edge_length());
+      MESSAGE(std::string(c.mesh) << " " << std::string(c.seed) << std::string(repair ? " repaired" : " as they were") << ": M " << path.length_mesh << " for M-hat "
+                     << path.length_surface);
+      CHECK(broken == 0);  // detour included
+      if (repair)
+        CHECK(ratio < 1.0);
+      else if (std::string(c.seed).starts_with("f:2695"))
+        CHECK(ratio > 1.0);  // the bound tells the folded surface's path apart
+    }
+  }
+}
+
 TEST_CASE("bad directions and options are errors, not paths") {
   const Model m = exact(make_icosphere(2));
   const SurfacePoint p = resolve_seed(m.mesh(), parse_seed("v:0"));

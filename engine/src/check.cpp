@@ -90,6 +90,7 @@ class Checker {
   void check_end_point();
   bool lies_in(const SurfacePoint& p, Face g) const;
   bool on_boundary(const SurfacePoint& p) const;
+  double ring_gap(Face f, const Vec3& x, double tolerance) const;
   double twin_gap(const Vec3& x);
 
   const Model& model_;
@@ -197,8 +198,12 @@ bool Checker::check_point(std::size_t k) {
 // points are the patch of their face at their barycentrics. A step point under the normal
 // projection is the M-hat point whose foot on M it is: its distance from the patch of the foot's
 // face, by Gauss-Newton from the foot's coordinates, finds it whenever it lies on that patch
-// near there; else (its patch is a neighbour's, or the patch is folded and the point far from
-// the foot in parameters: wingnut.obj) it must be a step point of the parametric twin, exactly.
+// near there; else from the patches of the faces around the foot's face (its patch is a
+// neighbour's); else (the patch is folded and the point far from the foot in parameters:
+// wingnut.obj) it must be a step point of the parametric twin, exactly. (The twin alone did not
+// do for neighbours: where consecutive step points share a foot, one point stands for both,
+// and the twin's may stand for another of them than this path's: fuzz regression
+// surface_off_point_on_a_neighbour_patch.)
 void Checker::check_png1_point(std::size_t k) {
   const PathPoint& q = path_.points[k];
   const Png1Surface& surface = model_.surface();
@@ -206,6 +211,7 @@ void Checker::check_png1_point(std::size_t k) {
   double gap = norm(q.surface_xyz - surface.position(q.point.face, q.point.bary));
   if (!q.crossing && request_.options.projection == Projection::normal && gap > 0.0) {
     gap = std::min(gap, patch_distance(surface, q.point.face, q.point.bary, q.surface_xyz));
+    if (gap > tolerance) gap = std::min(gap, ring_gap(q.point.face, q.surface_xyz, tolerance));
     if (gap > tolerance) gap = std::min(gap, twin_gap(q.surface_xyz));
   }
   result_.max_surface_gap = std::max(result_.max_surface_gap, std::isfinite(gap) ? gap / diameter_ : 0.0);
@@ -218,6 +224,24 @@ void Checker::check_png1_point(std::size_t k) {
                                    norm(mesh_.position(c[0]) - mesh_.position(c[2]))});
   const double foot = norm(q.surface_xyz - q.xyz);
   if (foot > longest) fail(Kind::foot_far, at(k) + ": " + number(foot / longest) + " edges from its M-hat point");
+}
+
+// The distance of x from the patches of the faces around f's corners (Gauss-Newton in each from
+// the point of its flat face nearest to x), up to the first within `tolerance`. Every projection
+// rule looks for the foot in the one-ring of the M-hat point's patch face (§4.2(iv)), so that
+// patch is one of these; it is the foot's face's neighbour where the foot lies across an edge or
+// a vertex from it.
+double Checker::ring_gap(Face f, const Vec3& x, double tolerance) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (Vertex v : mesh_.corners(f))
+    for (const Dart d : mesh_.faces_around(v)) {
+      const Face g = mesh_.face(d.h);
+      const auto& c = mesh_.corners(g);
+      const ClosestOnTriangle on = closest_point_on_triangle(x, mesh_.position(c[0]), mesh_.position(c[1]), mesh_.position(c[2]));
+      best = std::min(best, patch_distance(model_.surface(), g, on.bary, x));
+      if (best <= tolerance) return best;
+    }
+  return best;
 }
 
 // The distance of x from M-hat through the parametric twin's step point at x; infinite if the

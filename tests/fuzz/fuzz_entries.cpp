@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -152,6 +155,36 @@ TriangleSoup decode_soup(Decoder& in) {
   return soup;
 }
 
+// GEOTRACE_FUZZ_DUMP=PREFIX (replaying one input): the decoded mesh as PREFIX.obj, with the
+// vertex normals when the input gave some, and the request as geotrace CLI options on stderr, so
+// that a finding can be examined with the program (info, trace --tangents, --render), and every
+// path traced, point by point, appended to PREFIX.path.txt (check_trace).
+void dump_request(const TriangleSoup& soup, const std::vector<Vec3>& normals, const LoadOptions& load, const PathRequest& r) {
+  const char* prefix = std::getenv("GEOTRACE_FUZZ_DUMP");
+  if (!prefix || !*prefix) return;
+  std::ofstream obj(std::string(prefix) + ".obj");
+  obj.precision(17);
+  for (const Vec3& p : soup.positions) obj << "v " << p[0] << ' ' << p[1] << ' ' << p[2] << '\n';
+  for (const Vec3& n : normals) obj << "vn " << n[0] << ' ' << n[1] << ' ' << n[2] << '\n';
+  for (const auto& t : soup.triangles) {
+    obj << 'f';
+    for (const std::uint32_t v : t) obj << ' ' << v + 1 << (normals.empty() ? "" : "//" + std::to_string(v + 1));
+    obj << '\n';
+  }
+  const TraceOptions& o = r.options;
+  char step[32] = "auto";
+  if (o.control != StepControl::automatic) std::snprintf(step, sizeof step, "%.17g", o.step.value);
+  std::fprintf(stderr, "geotrace trace %s.obj --normals %s%s%s --surface %s --edge-plane %s --method %s --seed f:%u:%.17g,%.17g,%.17g "
+                       "--dir %.17g,%.17g,%.17g --length %.17g --step %s%s --projection %s\n",
+               prefix, load.normals == NormalSource::file ? "file" : "auto", load.normalize ? " --normalize" : "",
+               load.split_nonmanifold ? " --split-nonmanifold" : "", load.surface.kind == SurfaceKind::pn ? "pn" : "png1",
+               load.surface.edge_normal == EdgeNormal::faces ? "faces" : "corners",
+               r.method == Method::straightest ? "straightest" : "png1", unsigned(r.start.face.idx()), r.start.bary[0],
+               r.start.bary[1], r.start.bary[2], r.direction[0], r.direction[1], r.direction[2], o.length,
+               step, o.adaptive ? " --adaptive" : "",
+               o.projection == Projection::parametric ? "parametric" : "normal");
+}
+
 // The path contract (engine/check.h), with two exceptions for these meshes, degenerate on purpose
 // (free soups with coincident and collinear corners, perturbed generator meshes): a degenerate
 // ending is allowed (with its message), and M-hat need not lie near M (on meshes as coarse and as
@@ -159,6 +192,20 @@ TriangleSoup decode_soup(Decoder& in) {
 // face from its M-hat point was found in the first minutes of fuzzing).
 GeodesicPath check_trace(const Model& m, const PathRequest& request, double diameter, double h) {
   GeodesicPath path = geotrace::trace(m, request.method, request.start, request.direction, request.options);
+  if (const char* prefix = std::getenv("GEOTRACE_FUZZ_DUMP"); prefix && *prefix) {
+    // One line per point: index, crossing (c) or step point (s), face, barycentrics, xyz, M-hat point.
+    std::FILE* out = std::fopen((std::string(prefix) + ".path.txt").c_str(), "a");
+    if (out) {
+      std::fprintf(out, "# %s, %zu steps, %zu points\n", to_string(path.termination), path.steps, path.points.size());
+      for (std::size_t k = 0; k < path.points.size(); ++k) {
+        const PathPoint& q = path.points[k];
+        std::fprintf(out, "%zu %c %u %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", k, q.crossing ? 'c' : 's',
+                     unsigned(q.point.face.idx()), q.point.bary[0], q.point.bary[1], q.point.bary[2], q.xyz[0], q.xyz[1],
+                     q.xyz[2], q.surface_xyz[0], q.surface_xyz[1], q.surface_xyz[2]);
+      }
+      std::fclose(out);
+    }
+  }
   const PathCheck check = check_path(m, path, {.request = request, .diameter = diameter, .allow_degenerate = true, .surface_near_mesh = false});
   if (check.ok()) return path;
   const TraceOptions& options = request.options;
@@ -256,6 +303,7 @@ void trace(Bytes bytes) {
     const std::uint8_t extras = in.byte();
     if (extras & 1) options.control = StepControl::automatic, options.adaptive = false;
     options.tangents = extras & 2;
+    dump_request(soup, normals, load, {method, seed, direction, options});
     const GeodesicPath path = check_trace(model, {method, seed, direction, options}, diagonal, h);
     if (!(extras & 4)) return;
     try {

@@ -61,8 +61,8 @@ class PathBuilder {
   }
 
  private:
-  // What add() did with a point: appended it, made the last point (a crossing at the same place)
-  // its step point, or nothing (the same point again).
+  // What add() did with a point: appended it, made the last point (at the same place) its step
+  // point, or nothing (a crossing at the same place again).
   enum class Added { appended, replaced, none };
 
   Added add(const SurfacePoint& p, const Vec3& surface_xyz, bool crossing) {
@@ -72,8 +72,11 @@ class PathBuilder {
       // The same point again (a vertex passed, or a step ending exactly on the edge just
       // crossed): one point. A step point coinciding with a crossing makes it a step point (its
       // M-hat point and tangent the step's), in the crossing's face, which the point before shares.
+      // A step point whose foot is the last step point's (two M-hat points with one nearest point
+      // of M, a vertex: §4.2(iv)) stands for the later M-hat point, so that the last point is the
+      // path's end state.
       if (flat == points.back().xyz) {
-        if (crossing || !points.back().crossing) return Added::none;
+        if (crossing) return Added::none;
         points.back().crossing = false;
         points.back().surface_xyz = surface_xyz;
         return Added::replaced;

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "chart.h"
+#include "geotrace/accel/closest_point.h"
 #include "geotrace/engine/straightest.h"
 #include "geotrace/mesh/gram.h"
 
@@ -32,15 +33,48 @@ SurfacePoint at_corner(const HalfedgeMesh& mesh, Face f, Vertex v) {
 SurfacePoint PolylineBuilder::project(const SurfacePoint& on_patch, const Vec3& xhat, const Vec3& n, Face across) const {
   if (options_.projection == Projection::parametric) return on_patch;
   const double gap = norm(xhat - mesh_.position(on_patch));
-  const double reach = tuning_.reach_gap * gap + tuning_.reach_floor * (norm(xhat) + 1.0);
-  // The seed paper's rule first (almost every step), then the one-ring.
+  const double floor = tuning_.reach_floor * (norm(xhat) + 1.0);
+  const double reach = tuning_.reach_gap * gap + floor;
+  // The seed paper's rule first: a foot in the patch's own face (or the face across the edge it
+  // lies on), whose normal is within 60 degrees of n, so the foot is within twice that face
+  // plane's distance, which is at most gap (almost every step). Then the one-ring, where n
+  // swings across the faces (M-hat folds or tilts there): a foot farther from x-hat than the
+  // parametric point is kept only within foot_reach times the distance to the one-ring's
+  // nearest point, which is taken instead otherwise, so that the polyline on M never runs out
+  // to a foot far off and back (docs/mathematics.md §4.2(iv)). (Up to reach's round-off floor:
+  // on a flat patch all these distances are ~0.)
   if (const auto own = foot_in_own_face(on_patch.face, xhat, n, reach)) return *own;
   if (across.valid())
     if (const auto other = foot_in_own_face(across, xhat, n, reach)) return *other;
+  std::optional<SurfacePoint> nearest;
   std::optional<SurfacePoint> best = foot_along_rays(on_patch.face, xhat, n, reach);
   if (!best) best = foot_in_one_ring(on_patch.face, xhat, n, reach);
-  if (!best) return on_patch;
-  return SurfacePoint{best->face, clamp_to_face(best->bary)};
+  if (best) {
+    const SurfacePoint foot{best->face, clamp_to_face(best->bary)};
+    const double d = norm(mesh_.position(foot) - xhat);
+    if (d <= gap + floor) return foot;
+    nearest = nearest_in_one_ring(on_patch.face, xhat);
+    if (!nearest || d <= tuning_.foot_reach * norm(mesh_.position(*nearest) - xhat) + floor) return foot;
+  }
+  if (!nearest) nearest = nearest_in_one_ring(on_patch.face, xhat);
+  if (!nearest) return on_patch;  // x-hat not finite
+  return SurfacePoint{nearest->face, clamp_to_face(nearest->bary)};
+}
+
+// No foot along the normal (M-hat's normal there turns too far from the faces, or M and M-hat
+// part): the point of the one-ring nearest to x-hat. It is never farther from x-hat than the
+// parametric point (the patch's own face is in the ring), and near it wherever M-hat runs near M.
+std::optional<SurfacePoint> PolylineBuilder::nearest_in_one_ring(Face f, const Vec3& xhat) const {
+  std::optional<SurfacePoint> best;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  for_each_ring_face(f, [&](Face g) {
+    const auto& c = mesh_.corners(g);
+    const ClosestOnTriangle on = closest_point_on_triangle(xhat, mesh_.position(c[0]), mesh_.position(c[1]), mesh_.position(c[2]));
+    if (!(on.distance2 < best_d2)) return;
+    best_d2 = on.distance2;
+    best = SurfacePoint{g, on.bary};
+  });
+  return best;
 }
 
 std::optional<SurfacePoint> PolylineBuilder::foot_in_own_face(Face f, const Vec3& xhat, const Vec3& n,
@@ -75,20 +109,18 @@ std::optional<SurfacePoint> PolylineBuilder::foot_in_one_ring(Face f, const Vec3
                                                               double reach) const {
   std::optional<SurfacePoint> best;
   double best_t = std::numeric_limits<double>::infinity();
-  for (Vertex v : mesh_.corners(f))
-    for (const Dart d : mesh_.faces_around(v)) {
-      const Face g = mesh_.face(d.h);
-      const auto& c = mesh_.corners(g);
-      const Vec3 a = mesh_.position(c[0]), ng = mesh_.face_normal(g);
-      const double denom = dot(n, ng);
-      if (!(std::abs(denom) > tuning_.ray_face_cos)) continue;
-      const double t = dot(a - xhat, ng) / denom;
-      if (!(std::abs(t) <= reach) || std::abs(t) >= best_t) continue;
-      const Bary l = barycentric(xhat + t * n, a, mesh_.position(c[1]), mesh_.position(c[2]));
-      if (min_coordinate(l) < -tuning_.inside) continue;
-      best_t = std::abs(t);
-      best = SurfacePoint{g, clamp_to_face(l)};
-    }
+  for_each_ring_face(f, [&](Face g) {
+    const auto& c = mesh_.corners(g);
+    const Vec3 a = mesh_.position(c[0]), ng = mesh_.face_normal(g);
+    const double denom = dot(n, ng);
+    if (!(std::abs(denom) > tuning_.ray_face_cos)) return;
+    const double t = dot(a - xhat, ng) / denom;
+    if (!(std::abs(t) <= reach) || std::abs(t) >= best_t) return;
+    const Bary l = barycentric(xhat + t * n, a, mesh_.position(c[1]), mesh_.position(c[2]));
+    if (min_coordinate(l) < -tuning_.inside) return;
+    best_t = std::abs(t);
+    best = SurfacePoint{g, clamp_to_face(l)};
+  });
   return best;
 }
 
@@ -165,10 +197,14 @@ bool PolylineBuilder::lay(const SurfacePoint& from, const SurfacePoint& to, std:
     if (!chain_ends) {
       common = mesh_.shared_vertices(faces[end], faces[end + 1]);
       if (common.count >= 2) continue;
+      if (common.count == 0 && bridge_gap(faces, end)) {
+        common = mesh_.shared_vertices(faces[end], faces[end + 1]);
+        if (common.count >= 2) continue;
+      }
       if (common.count == 0) {
-        // Consecutive faces sharing no vertex (a step's walk through faces the foot on M does
-        // not touch, on a degenerate mesh): no line on M runs through this chain. The leg is then
-        // the end alone, infinitely long, so that any chain rechain() finds replaces it.
+        // Consecutive faces sharing no vertex and no short chain of faces between them: no line
+        // on M runs through this chain. The leg is then the end alone, infinitely long, so that
+        // any chain rechain() finds replaces it.
         out.points.clear();
         add(out, to, false);
         out.length = std::numeric_limits<double>::infinity();
@@ -200,6 +236,30 @@ void PolylineBuilder::trim_chain(std::vector<Face>& faces, Face first, Face last
     faces.erase(to + 1, faces.end());
   else
     faces.push_back(last);
+}
+
+bool PolylineBuilder::bridge_gap(std::vector<Face>& faces, std::size_t j) {
+  // Breadth first from faces[j] through faces sharing a vertex, each face once (a linear search
+  // of the few faces seen: the gap is a face or two wide), up to faces[j + 1].
+  const Face goal = faces[j + 1];
+  search_.clear();
+  search_.push_back({faces[j], 0});
+  for (std::size_t next = 0; next < search_.size() && search_.size() < tuning_.gap_faces; ++next) {
+    for (Vertex v : mesh_.corners(search_[next].face))
+      for (const Dart d : mesh_.faces_around(v)) {
+        const Face g = mesh_.face(d.h);
+        if (std::any_of(search_.begin(), search_.end(), [g](const Searched& s) { return s.face == g; })) continue;
+        if (g == goal) {
+          between_.clear();
+          for (std::size_t k = next; k != 0; k = search_[k].parent) between_.push_back(search_[k].face);
+          faces.insert(faces.begin() + std::ptrdiff_t(j + 1), between_.rbegin(), between_.rend());
+          bridge_vertex_joins(faces);
+          return true;
+        }
+        search_.push_back({g, next});
+      }
+  }
+  return false;
 }
 
 void PolylineBuilder::bridge_vertex_joins(std::vector<Face>& faces) {

@@ -67,6 +67,13 @@ class PolylineBuilder {
   std::optional<SurfacePoint> foot_in_own_face(Face f, const Vec3& xhat, const Vec3& n, double reach) const;
   std::optional<SurfacePoint> foot_along_rays(Face f, const Vec3& xhat, const Vec3& n, double reach) const;
   std::optional<SurfacePoint> foot_in_one_ring(Face f, const Vec3& xhat, const Vec3& n, double reach) const;
+  std::optional<SurfacePoint> nearest_in_one_ring(Face f, const Vec3& xhat) const;
+  // visit(g) for every face g around f's corners (a face once per corner it shares with f).
+  template <class Visit>
+  void for_each_ring_face(Face f, Visit&& visit) const {
+    for (Vertex v : mesh_.corners(f))
+      for (const Dart d : mesh_.faces_around(v)) visit(mesh_.face(d.h));
+  }
 
   // The leg laid in the chain `faces` into `out`; false if the line left the chain anywhere (a
   // crossing clamped to an end of its edge).
@@ -76,6 +83,10 @@ class PolylineBuilder {
   // Where consecutive faces share only a vertex, puts the faces of that vertex's fan between
   // them (the shorter way round), so that the chain is joined by edges and can be unfolded.
   void bridge_vertex_joins(std::vector<Face>& faces);
+  // Where faces[j] and faces[j + 1] share no vertex (a foot in the one-ring of the patch before
+  // an edge event, the step's walk starting across the edge), puts the shortest chain of faces
+  // sharing vertices between them, its vertex joins bridged; false if none is near.
+  bool bridge_gap(std::vector<Face>& faces, std::size_t j);
   // faces[begin .. end] (joined by edges) unfolded into placed_: the first face in its own
   // plane, each next one rotated about the edge it shares with the one before.
   void unfold(const std::vector<Face>& faces, std::size_t begin, std::size_t end);
@@ -98,6 +109,11 @@ class PolylineBuilder {
   // Scratch, kept across steps so that a step allocates nothing.
   std::vector<Face> chain_, fan_, between_, rewalked_;
   std::vector<Placed> placed_;
+  struct Searched {
+    Face face;
+    std::size_t parent;
+  };
+  std::vector<Searched> search_;
   Leg leg_, relaid_;
 };
 

@@ -46,6 +46,14 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction, doubl
   const SurfacePoint seed = here.at;
   if (automatic()) here.at = solver_.start_face(here.at, direction);
   here.shape = surface.shape(here.at.face, here.at.bary);
+  // The seed's own face where the fan face the direction enters has it along its normal: a
+  // folded corner takes its face's normal in that face only, so the direction trace() checked
+  // against the seed face's normal can be the neighbour's normal at the vertex.
+  if (here.at.face != seed.face &&
+      !(norm(tangential_part_accurate(direction, here.shape.sample.normal)) > tuning_.start_tangent * norm(direction))) {
+    here.at = seed;
+    here.shape = surface.shape(here.at.face, here.at.bary);
+  }
   here.tangent = normalize(tangential_part_accurate(direction, here.shape.sample.normal));
   // The end normal is side * here's patch normal: carried continuously from the start, it flips
   // against the patches' normals across every twisted edge (docs/mathematics.md §4.7). Without
@@ -92,8 +100,11 @@ GeodesicPath Tracer::run(const SurfacePoint& start, const Vec3& direction, doubl
       const Vec3 end_tangent = in_tangent_plane(here.tangent, normal, xb - here.shape.sample.position);
       const double end_side = twisted ? side * solver_.carried_sign(here.shape.sample.normal, normal, step.end.face) : 1.0;
       path.add_leg(polyline_.connect(foot, step.end, walked), xb, here.tangent, end_tangent);
-      return path.finish(Termination::boundary, s + norm(xb - here.shape.sample.position), step.end, end_tangent,
-                         end_side * normal);
+      // The arc to the boundary point: the chord, which a sectional step bounds by its length. A
+      // walk's last hop can overshoot its length on M-hat (its hops are aimed in the chart), so
+      // a walked step counts at most the length it was asked for.
+      const double arc = step.walked ? std::min(reach, step.length) : reach;
+      return path.finish(Termination::boundary, s + arc, step.end, end_tangent, end_side * normal);
     }
     const SurfacePoint next_foot = polyline_.project(step.end, step.end_shape.sample.position, step.end_shape.sample.normal,
                                                      step.event ? step.across.face : Face{});

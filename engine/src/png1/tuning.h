@@ -114,6 +114,9 @@ struct Tuning {
   int automatic_tries = 16;
 
   // --- Termination (§4.5) ---------------------------------------------------------------------
+  // A start direction whose part in the tangent plane is at most start_tangent of it is along the
+  // normal there (trace()'s check of the seed, engine/trace.cpp, uses the same bound).
+  double start_tangent = 1e-9;
   // The path has reached its length when L - s <= length_tolerance L.
   double length_tolerance = 1e-12;
 
@@ -125,12 +128,17 @@ struct Tuning {
   // to its parametric twin, plus reach_floor (|x| + 1) for a point on a flat patch (gap 0).
   double reach_gap = 4.0;
   double reach_floor = 1e-9;
+  // A foot along the normal farther from the M-hat point than its parametric point is taken only
+  // within foot_reach times the distance to the one-ring's nearest point (else that point is).
+  double foot_reach = 2.0;
   // A one-ring face whose normal is this close to perpendicular to n has no foot along n.
   double ray_face_cos = 1e-12;
 
   // --- The polyline on M (§4.2(v)) ------------------------------------------------------------
   // Fans of more faces than this are not bridged: the line passes through their vertex instead.
   std::size_t fan_faces = 64;
+  // Faces searched for a chain between consecutive chain faces that share no vertex.
+  std::size_t gap_faces = 256;
   // The line meets a chain edge outside [-edge_parameter, 1 + edge_parameter] of it: it has left
   // the chain (the crossing is clamped to the edge's end and the chain is walked again).
   double edge_parameter = 1e-9;
