@@ -9,6 +9,7 @@
 //                [--rng-seed S] [--steps LO,HI] [--tolerances LO,HI] [--auto-share P]
 //                [--out FILE.json] [--shared DIR]
 //                [--mesh NAME]... [--method png1|straightest] [--allow KIND]...
+//                [--no-repair-normals]
 //   bench_robust --mesh NAME --method M --trace I     one trace: its inputs, its checks and
 //                                                      the geotrace command that repeats it
 //
@@ -19,6 +20,8 @@
 // --steps LO,HI: the png1 step range in units of h (default 0.015625,2).
 // --tolerances LO,HI: the automatic step's tolerance range in units of h (default 1e-9,0.0001);
 // --auto-share P: the share of png1 traces with the automatic step (default 0.25).
+// --no-repair-normals: every mesh over its normals as chosen, without the repair (for the
+// before/after comparison of docs/mathematics.md §3.4).
 //
 // Meshes: every .obj, .ply and .off of the shared folder (all loaded with split_nonmanifold,
 // which changes nothing on a manifold mesh and mends the teapot), then gen:moebius (48 x 2,
@@ -113,6 +116,7 @@ struct Config {
   int threads = 0;
   std::uint64_t rng_seed = 1;
   bool quick = false;
+  bool repair_normals = true;  // --no-repair-normals: the normals as chosen, folds and all
   std::string out, shared = test::shared_mesh_folder();
   std::vector<std::string> meshes;  // empty: all
   std::vector<Method> methods{Method::png1, Method::straightest};
@@ -391,13 +395,14 @@ std::vector<std::string> mesh_names(const Config& cfg) {
 }
 
 MeshCase load(const Config& cfg, const std::string& name) {
-  if (name == "gen:moebius") return prepare(name, "", false, make_model(make_moebius(48, 0.3)));
-  if (name == "gen:klein_bottle") return prepare(name, "", false, make_model(make_klein_bottle(60, 24)));
-  if (name == "gen:hyperboloid") return prepare(name, "", false, make_model(make_hyperboloid(8, 16, 2.0, 4.0)));
-  if (name == "gen:disc") return prepare(name, "", false, make_model(make_disc(8, 24)));
+  const LoadOptions generated{.repair_normals = cfg.repair_normals};
+  if (name == "gen:moebius") return prepare(name, "", false, make_model(make_moebius(48, 0.3), generated));
+  if (name == "gen:klein_bottle") return prepare(name, "", false, make_model(make_klein_bottle(60, 24), generated));
+  if (name == "gen:hyperboloid") return prepare(name, "", false, make_model(make_hyperboloid(8, 16, 2.0, 4.0), generated));
+  if (name == "gen:disc") return prepare(name, "", false, make_model(make_disc(8, 24), generated));
   const std::string path = cfg.shared + "/" + name;
   // Splitting changes nothing on a manifold mesh; the teapot has 38 non-manifold vertices.
-  return prepare(name, path, true, load_model(path, {.split_nonmanifold = true}));
+  return prepare(name, path, true, load_model(path, {.split_nonmanifold = true, .repair_normals = cfg.repair_normals}));
 }
 
 using bench::machine_json;
@@ -406,7 +411,7 @@ using bench::machine_json;
   std::cerr << "bench_robust: " << why
             << "\nusage: bench_robust [--traces N] [--quick] [--threads T] [--max-steps N] [--max-faces N] [--rng-seed S]"
                " [--steps LO,HI] [--tolerances LO,HI] [--auto-share P] [--out FILE.json] [--shared DIR] [--mesh NAME]... [--method png1|straightest] [--allow KIND]..."
-               " [--trace I]\n";
+               " [--trace I] [--no-repair-normals]\n";
   std::exit(2);
 }
 
@@ -459,6 +464,7 @@ Config parse(int argc, char** argv) {
     else if (a == "--rng-seed") cfg.rng_seed = count();
     else if (a == "--trace") cfg.single = count();
     else if (a == "--quick") cfg.quick = true;
+    else if (a == "--no-repair-normals") cfg.repair_normals = false;
     else if (a == "--steps") cfg.step_range = range(a, value());
     else if (a == "--tolerances") cfg.tolerance_range = range(a, value());
     else if (a == "--auto-share") {
@@ -574,6 +580,7 @@ void write_report(const Config& cfg, int threads, const Tally& tally, double tim
                       {"png1_automatic_tolerances_in_h", cfg.tolerance_range},
                       {"threads", threads},
                       {"quick", cfg.quick},
+                      {"repair_normals", cfg.repair_normals},
                       {"allowed", allowed},
                       {"bary_tolerance", path_check::png1_bary},
                       {"surface_tolerance_times_diameter", path_check::surface}}},
