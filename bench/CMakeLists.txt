@@ -10,6 +10,11 @@ add_executable(bench_batch bench_batch.cpp)
 target_link_libraries(bench_batch PRIVATE geotrace_engine geotrace_formats geotrace_testing nlohmann_json::nlohmann_json geotrace_warnings)
 set_target_properties(bench_batch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+# Batch exponential maps (issue 24): accuracy, convergence, speed, locality, memory.
+add_executable(bench_expmap bench_expmap.cpp)
+target_link_libraries(bench_expmap PRIVATE geotrace_engine geotrace_formats geotrace_testing nlohmann_json::nlohmann_json geotrace_warnings)
+set_target_properties(bench_expmap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
 add_executable(bench_paper bench_paper.cpp)
 target_link_libraries(bench_paper PRIVATE geotrace_engine geotrace_testing nlohmann_json::nlohmann_json geotrace_warnings)
 set_target_properties(bench_paper PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -8,6 +8,7 @@ add_executable(geotrace
   progress.cpp
   info.cpp
   eval.cpp
+  seeds.cpp
   trace.cpp
   expmap.cpp
   render.cpp

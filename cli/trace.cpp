@@ -26,6 +26,7 @@
 #include "mpi_trace.h"
 #include "options.h"
 #include "progress.h"
+#include "seeds.h"
 
 namespace geotrace::cli {
 
@@ -35,36 +36,6 @@ namespace {
 constexpr const char* kAdaptiveDefaultStep = "0.0625h";
 // A --jobs direction written as an angle: "angle:DEG".
 constexpr std::string_view kAnglePrefix = "angle:";
-
-// Calls `line` with every line of the text file `path` that is not blank or a comment ('#' to the
-// end of the line), trimmed, and the number of lines passed so far; an InputError it throws is
-// rethrown naming the file and line. `kind` names the file's contents in messages ("seeds").
-void for_each_line(const std::string& path, const std::string& kind,
-                   const std::function<void(const std::string&, std::size_t)>& line) {
-  if (std::filesystem::is_directory(path)) throw InputError(path + ": is a directory, not a " + kind + " file");
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot read the " + kind + " file");
-  std::size_t count = 0;
-  std::string text;
-  for (std::size_t n = 1; std::getline(in, text); ++n) {
-    text = text.substr(0, text.find('#'));
-    const std::size_t b = text.find_first_not_of(" \t\r"), e = text.find_last_not_of(" \t\r");
-    if (b == std::string::npos) continue;
-    try {
-      line(text.substr(b, e - b + 1), count++);
-    } catch (const InputError& err) {
-      throw InputError(path + ": line " + std::to_string(n) + ": " + err.what());
-    }
-  }
-  if (count == 0) throw InputError(path + ": no " + kind + " in the file");
-}
-
-// Seeds, one per line, '#' starting a comment; errors name the file and line.
-std::vector<Seed> read_seeds_file(const std::string& path) {
-  std::vector<Seed> seeds;
-  for_each_line(path, "seeds", [&](const std::string& text, std::size_t) { seeds.push_back(parse_seed(text)); });
-  return seeds;
-}
 
 // One line of a --jobs file as written: its seed, its direction (a vector or an angle) and its
 // length if it gives one.
@@ -137,11 +108,6 @@ std::vector<BatchJob> read_jobs_file(const std::string& path, const Model& model
     jobs.push_back(resolve_job(model, options, line, length.value_or(0.0), index));
   });
   return jobs;
-}
-
-// The seed of a vertex, written "v:ID" in messages as a user would write it.
-Seed vertex_seed(std::uint32_t v) {
-  return Seed{.kind = Seed::Kind::vertex, .text = "v:" + std::to_string(v), .ids = {std::int64_t(v), 0}};
 }
 
 // Where each traced path goes: the points (a text file or an npy folder), the summary, the
@@ -246,7 +212,6 @@ class TraceCommand : public Command {
   void add_seed_options(CLI::App& trace);
   void add_direction_options(CLI::App& trace);
   void add_output_options(CLI::App& trace);
-  std::vector<Seed> given_seeds() const;
   DirectionSet given_directions() const;
   OutputFormat output_format() const;
   std::optional<RenderOptions> picture() const;
@@ -256,11 +221,9 @@ class TraceCommand : public Command {
              const BatchOptions& options, OutputFormat format, const std::optional<RenderOptions>& drawing) const;
 
   MeshArguments mesh_;
-  std::vector<std::string> seeds_;
-  std::string seeds_file_, jobs_file_;
+  SeedArguments seeds_;
+  std::string jobs_file_;
   CLI::Option* jobs_option_ = nullptr;
-  std::size_t random_seeds_ = 0;
-  std::uint64_t rng_seed_ = 1;
   std::vector<std::string> dirs_;
   std::vector<double> angles_;
   int directions_ = 0;
@@ -282,10 +245,7 @@ class TraceCommand : public Command {
 };
 
 void TraceCommand::add_seed_options(CLI::App& trace) {
-  trace.add_option("--seed", seeds_, "Start point: v:IDX, f:FACE:B0,B1,B2, e:V0,V1:T or p:X,Y,Z (repeatable)");
-  trace.add_option("--seeds", seeds_file_, "File of seeds, one per line ('#' comments)");
-  trace.add_option("--random-seeds", random_seeds_, "K distinct random vertices as seeds");
-  trace.add_option("--rng-seed", rng_seed_, "Random generator seed for --random-seeds")->capture_default_str();
+  seeds_.add_to(trace);
   jobs_option_ = trace.add_option("--jobs", jobs_file_,
                                   "File of paired jobs instead of seeds and directions, one path per line: SEED "
                                   "DIRECTION [LENGTH], DIRECTION X,Y,Z or angle:DEG, LENGTH by default --length ('#' "
@@ -335,14 +295,6 @@ void TraceCommand::add_output_options(CLI::App& trace) {
       ->capture_default_str();
 }
 
-std::vector<Seed> TraceCommand::given_seeds() const {
-  std::vector<Seed> seeds;
-  for (const std::string& s : seeds_) seeds.push_back(parse_seed(s));
-  if (!seeds_file_.empty())
-    for (Seed& s : read_seeds_file(seeds_file_)) seeds.push_back(std::move(s));
-  if (seeds.empty() && random_seeds_ == 0) throw InputError("give seeds with --seed, --seeds or --random-seeds");
-  return seeds;
-}
 
 DirectionSet TraceCommand::given_directions() const {
   const int kinds = (dirs_.empty() ? 0 : 1) + (angles_.empty() ? 0 : 1) + (directions_ > 0 ? 1 : 0);
@@ -409,7 +361,7 @@ BatchOptions TraceCommand::batch_options(Method method) const {
 
 void TraceCommand::run() const {
   const bool paired = !jobs_file_.empty();  // --jobs, which excludes the seed and direction options
-  std::vector<Seed> seeds = paired ? std::vector<Seed>{} : given_seeds();
+  std::vector<Seed> seeds = paired ? std::vector<Seed>{} : seeds_.given(false);
   const DirectionSet directions = paired ? DirectionSet{} : given_directions();
   if (length_given() && (!(length_ > 0.0) || !std::isfinite(length_)))
     throw InputError("--length must be a positive finite number");
@@ -429,10 +381,7 @@ void TraceCommand::run() const {
     return write(model, jobs.size(), [&](std::size_t i) { return jobs[i]; }, options, format, drawing);
   }
   check_trace_options(model, method, options.trace);  // before anything is written
-  for (const std::uint32_t v : random_vertices(model.mesh(), random_seeds_, rng_seed_)) seeds.push_back(vertex_seed(v));
-  std::vector<SurfacePoint> starts;
-  for (const Seed& seed : seeds) starts.push_back(resolve_seed(model, seed));
-  const JobGrid jobs(model, std::move(starts), directions);
+  const JobGrid jobs(model, seeds_.resolve(model, seeds), directions);
   if (const std::optional<NormalDirection> parallel = jobs.normal_direction())
     throw InputError("seed '" + seeds[parallel->seed].text + "': the direction is parallel to the surface normal there");
   write(model, jobs.size(), [&](std::size_t i) { return jobs(i); }, options, format, drawing);

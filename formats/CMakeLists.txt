@@ -4,6 +4,7 @@ add_library(geotrace_formats
   src/atomic_file.cpp
   src/evaluation.cpp
   src/expmap_obj.cpp
+  src/expmap_writer.cpp
   src/info.cpp
   src/npy_writer.cpp
   src/path_writer.cpp

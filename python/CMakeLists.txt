@@ -8,7 +8,7 @@ pybind11_add_module(geotrace_python MODULE src/module.cpp src/convert.cpp src/pa
 set_target_properties(geotrace_python PROPERTIES OUTPUT_NAME _geotrace LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 target_link_libraries(geotrace_python PRIVATE geotrace_engine geotrace_formats geotrace_warnings)
 
-set(package_files __init__.py _model.py _paths.py _tracer.py)
+set(package_files __init__.py _expmaps.py _model.py _paths.py _tracer.py)
 set(copied)
 foreach(f ${package_files})
   add_custom_command(OUTPUT ${package_dir}/${f}

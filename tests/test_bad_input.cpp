@@ -455,10 +455,10 @@ TEST_CASE("bad input: --threads 0 and --directions 0 are usage errors (exit 2)")
   CHECK(calls == 0);
   ExpMapOptions e;
   e.radius = 0.5;
-  e.directions = 0;
+  e.directions = 2;
   e.trace.step = Step::absolute(model.mean_edge_length());
   e.trace.control = StepControl::fixed;
-  check_api("expmap, 0 directions", [&] { compute_expmap(model, seed, e); }, "at least 3 directions are needed, got 0");
+  check_api("expmap, 2 directions", [&] { compute_expmap(model, seed, e); }, "at least 3 directions are needed, got 2");
 }
 
 TEST_CASE("bad input: unknown commands, options, methods and values are usage errors (exit 2)") {

@@ -270,7 +270,10 @@ TEST_CASE("geotrace expmap writes the mesh with polar texture coordinates, bad o
   const std::string out = test::temp_dir() + "/disc.obj";
   const test::CommandResult r = run_geotrace("expmap " + mesh + " --normals file --seed v:0 --radius 1.0 --directions 60 --out " + out);
   REQUIRE(r.exit_code == 0);
-  CHECK(r.err.empty());
+  // One summary line on stderr (--quiet: none).
+  CHECK(r.err.rfind("geotrace expmap: 1 seeds, 60.0 rays per seed, ", 0) == 0);
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  CHECK(run_geotrace("expmap " + mesh + " --normals file --seed v:0 --radius 1.0 --quiet --out " + out).err.empty());
   std::ifstream in(out);
   std::string line;
   std::size_t v = 0, vt = 0, textured = 0;

@@ -5,10 +5,12 @@
 #include <tbb/info.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
 
+#include "geotrace/engine/directions.h"
 #include "geotrace/engine/expmap.h"
 #include "geotrace/engine/seed.h"
 #include "geotrace/formats/expmap_obj.h"
@@ -84,21 +86,19 @@ TEST_CASE("on the unit sphere the expmap matches the exact geodesic polar coordi
   MESSAGE("2562 V, r 1, 60 directions, step h/8: " << map.inside << " vertices with uv, " << map.ambiguous
                                                    << " ambiguous; uv error max " << e.max << ", mean " << e.mean
                                                    << ", beyond the interpolation bound " << e.excess);
-  // Measured: max 7.40e-4, mean 2.09e-4. The max is the interpolation error between rays 6 degrees
-  // apart at rho = 1, (1 - sin 1 cos 1)(1 - cos 3 deg) = 7.48e-4; no vertex exceeds its
-  // interpolation_error(rho) by more than 1.8e-5 (the rays' distance from the great circles is
-  // 1.6e-5 at most; the rays' flat points lie up to 1.1e-3 below the sphere, but along the normal,
-  // which the projection onto the cell discards: the normal and parametric projections give the
-  // same errors to 1e-6).
+  // Measured (2026-12-23): max 4.48e-5, mean 1.68e-5. The bilinear blend between rays 6 degrees
+  // apart alone would be off by up to interpolation_error(1, 60) = 7.48e-4 (7.40e-4 measured before
+  // the bulge term, docs/mathematics.md §7); the bulge term takes 94 % of it out, leaving the rays'
+  // own error and the mesh's (see the convergence test below).
   CHECK(map.ambiguous == 0);
-  CHECK(e.max < 8.5e-4);
-  CHECK(e.mean < 2.6e-4);
-  CHECK(e.excess < 6e-5);
+  CHECK(e.max < 6e-5);
+  CHECK(e.mean < 2.2e-5);
+  CHECK(e.max < 0.1 * interpolation_error(1.0, 60));
   CHECK(e.min_rho_unmapped > 0.95);  // every vertex inside the disc has uv ...
   CHECK(e.max_rho_mapped < 1.05);    // ... and none far outside
 }
 
-TEST_CASE("the default expmap (automatic steps, samples h/16 apart) matches the exact map as fixed h/8 steps do") {
+TEST_CASE("the default expmap (automatic steps, samples h/4 apart) matches the exact map as fixed h/8 steps do") {
   const Model m = exact(make_icosphere(4));
   const ExpMapOptions options{.radius = 1.0, .directions = 60};
   REQUIRE(options.trace.control == StepControl::automatic);
@@ -108,15 +108,13 @@ TEST_CASE("the default expmap (automatic steps, samples h/16 apart) matches the 
   for (const GeodesicPath& ray : map.rays) steps += ray.steps;
   MESSAGE("2562 V, r 1, 60 directions, automatic step: " << steps / map.rays.size() << " steps per ray, " << map.inside
                                                           << " vertices with uv, " << map.ambiguous << " ambiguous; uv error max "
-                                                          << e.max << ", mean " << e.mean << ", beyond the interpolation bound "
-                                                          << e.excess);
-  // Measured (2026-12-22): 30 steps per ray; max 7.53e-4, mean 2.07e-4, beyond the bound 1.7e-5:
-  // fixed h/8 steps' figures (the test above), with the same bounds. Interpolated linearly between
-  // the automatic step's points, as fixed steps are, the excess was 1.1e-4 and the mean 2.7e-4.
+                                                          << e.max << ", mean " << e.mean);
+  // Measured (2026-12-23): 30 steps per ray; max 4.4e-5, mean 1.5e-5, as fixed h/8 steps (the
+  // test above). The samples between the step points follow the Hermite cubic of their points and
+  // tangents; interpolated linearly instead, the mean was 2.7e-4 (before the bulge term).
   CHECK(map.ambiguous == 0);
-  CHECK(e.max < 8.5e-4);
-  CHECK(e.mean < 2.6e-4);
-  CHECK(e.excess < 6e-5);
+  CHECK(e.max < 6e-5);
+  CHECK(e.mean < 2.2e-5);
 }
 
 TEST_CASE("the expmap error falls as the square of the ray spacing and with the mesh size") {
@@ -124,12 +122,14 @@ TEST_CASE("the expmap error falls as the square of the ray spacing and with the 
   auto error = [](const Model& m, int directions) {
     return sphere_error(m, 100, expmap(m, vertex_seed(m, 100), 1.0, directions, mean_edge(m) / 8));
   };
-  const SphereError d60 = error(fine, 60), d120 = error(fine, 120);
-  MESSAGE("2562 V: 60 -> 120 directions: max " << d60.max << " -> " << d120.max << ", mean " << d60.mean << " -> "
-                                               << d120.mean);
-  // The interpolation error is second order in the ray spacing (measured factors 3.8 and 3.6).
-  CHECK(d60.max / d120.max > 3.0);
-  CHECK(d60.mean / d120.mean > 3.0);
+  const SphereError d16 = error(fine, 16), d32 = error(fine, 32);
+  MESSAGE("2562 V: 16 -> 32 directions: max " << d16.max << " -> " << d32.max << ", mean " << d16.mean << " -> "
+                                              << d32.mean);
+  // Between rays the error is at least second order in their spacing while it is above the rays'
+  // and the mesh's own (measured 2026-12-23: factors 5.6 and 6.4; with 60 and more rays it nears
+  // the floor below, 1.7e-5 at 60).
+  CHECK(d16.max / d32.max > 4.0);
+  CHECK(d16.mean / d32.mean > 4.0);
   // With 480 directions the interpolation error is at most 1.2e-5 and the mesh's share shows:
   // measured max 7.8e-5 -> 2.0e-5, mean 3.0e-5 -> 6.9e-6 from 642 to 2562 vertices.
   const SphereError c480 = error(coarse, 480), f480 = error(fine, 480);
@@ -150,8 +150,8 @@ TEST_CASE("beyond the injectivity radius the expmap leaves vertices under crosse
   MESSAGE("r 3.5: " << map.inside << " with uv, " << map.ambiguous << " ambiguous; uv error max " << e.max
                     << ", beyond the bound " << e.excess << "; farthest with uv " << e.max_rho_mapped
                     << ", nearest without " << e.min_rho_unmapped);
-  // Measured: 2478 with uv, 84 ambiguous, farthest 2.775, nearest without 2.783, max error 4.3e-3
-  // (the interpolation error at rho = 2.78), excess 3.1e-5.
+  // Measured: 2478 with uv, 84 ambiguous, farthest 2.775, nearest without 2.783, max error 1.4e-4
+  // (2026-12-23; 4.3e-3 before the bulge term, the interpolation error at rho = 2.78).
   CHECK(map.ambiguous > 50);
   CHECK(map.inside + map.ambiguous == m.mesh().vertex_count());
   CHECK(e.max_rho_mapped < 2.0 * std::numbers::pi - 3.5);
@@ -333,4 +333,226 @@ TEST_CASE("bad expmap options are input errors") {
   CHECK_THROWS_AS(expmap(m, seed, 1.0, 60, nan), InputError);
   const ExpMapOptions options{.radius = 1.0, .trace = {.step = Step::absolute(0.05), .control = StepControl::fixed}};
   CHECK_THROWS_AS(compute_expmap(m, SurfacePoint{Face{999}, {1, 0, 0}}, options), InputError);
+}
+
+namespace {
+
+// Every seed's sparse map of a batch, in delivery order.
+std::vector<SeedExpMap> batch(const Model& m, const std::vector<SurfacePoint>& seeds, ExpMapOptions options, int threads) {
+  options.threads = threads;
+  std::vector<SeedExpMap> maps;
+  compute_expmaps(m, seeds, options, [&](const SeedExpMap& map) { maps.push_back(map); });
+  return maps;
+}
+
+// A cylinder of radius 1 around the z axis, z in [-2, 2], `around` x `along` quads cut in two,
+// with its exact normals (x, y, 0).
+TriangleSoup cylinder(int around, int along) {
+  TriangleSoup soup;
+  soup.source = "cylinder";
+  for (int j = 0; j <= along; ++j)
+    for (int i = 0; i < around; ++i) {
+      const double phi = 2.0 * std::numbers::pi * i / around;
+      soup.positions.push_back({std::cos(phi), std::sin(phi), -2.0 + 4.0 * j / along});
+    }
+  auto id = [&](int i, int j) { return std::uint32_t(j * around + (i % around)); };
+  for (int j = 0; j < along; ++j)
+    for (int i = 0; i < around; ++i) {
+      soup.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      soup.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  for (const auto& t : soup.triangles)
+    for (const std::uint32_t v : t) soup.corner_normals.push_back({soup.positions[v].x, soup.positions[v].y, 0.0});
+  return soup;
+}
+
+// A Moebius strip of `rows` rows of quads across its width 2 w, `n` columns around, the last
+// column joined to the first upside down.
+TriangleSoup moebius(int n, int rows, double w) {
+  TriangleSoup soup;
+  soup.source = "moebius";
+  for (int i = 0; i < n; ++i) {
+    const double u = 2.0 * std::numbers::pi * i / n;
+    const Vec3 centre{std::cos(u), std::sin(u), 0.0};
+    const Vec3 across{std::cos(u / 2) * std::cos(u), std::cos(u / 2) * std::sin(u), std::sin(u / 2)};
+    for (int j = 0; j <= rows; ++j) soup.positions.push_back(centre + (-w + 2.0 * w * j / rows) * across);
+  }
+  auto id = [&](int i, int j) {  // column n is column 0 upside down
+    return i < n ? std::uint32_t(i * (rows + 1) + j) : std::uint32_t(rows - j);
+  };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < rows; ++j) {
+      soup.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      soup.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return soup;
+}
+
+}  // namespace
+
+TEST_CASE("a batch maps every seed as compute_expmap does, in seed order, the same on any number of threads") {
+  const Model m = exact(make_icosphere(3));
+  std::vector<SurfacePoint> seeds;
+  for (const std::uint32_t v : {0u, 17u, 200u, 641u, 5u, 333u}) seeds.push_back(vertex_seed(m, v));
+  seeds.push_back(face_point(m, 12, {0.2, 0.3, 0.5}));
+  seeds.push_back(edge_point(m, m.mesh().corners(Face{40})[0].idx(), m.mesh().corners(Face{40})[1].idx(), 0.25));
+  const ExpMapOptions options{.radius = 0.7};
+  const std::vector<SeedExpMap> one = batch(m, seeds, options, 1);
+  REQUIRE(one.size() == seeds.size());
+  for (const int threads : {2, 3}) {
+    const std::vector<SeedExpMap> other = batch(m, seeds, options, threads);
+    REQUIRE(other.size() == one.size());
+    for (std::size_t i = 0; i < one.size(); ++i) {
+      CHECK(other[i].index == i);
+      CHECK(other[i].vertex == one[i].vertex);
+      CHECK(other[i].uv == one[i].uv);  // bit for bit
+      CHECK(other[i].unmapped == one[i].unmapped);
+    }
+  }
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    const ExpMap dense = compute_expmap(m, seeds[i], options);
+    std::size_t with_uv = 0;
+    for (std::size_t k = 0; k < one[i].vertex.size(); ++k) CHECK(dense.uv[one[i].vertex[k]] == one[i].uv[k]);
+    for (const auto& uv : dense.uv) with_uv += uv.has_value();
+    CHECK(with_uv == one[i].vertex.size());
+    CHECK(std::is_sorted(one[i].vertex.begin(), one[i].vertex.end()));
+    CHECK(one[i].directions == auto_directions(m, 0.7));
+    // The frame: e_u and e_v unit, tangent, e_v = normal x e_u.
+    const ExpMapFrame& f = one[i].frame;
+    CHECK(std::abs(norm(f.u) - 1.0) < 1e-12);
+    CHECK(std::abs(dot(f.u, f.normal)) < 1e-12);
+    CHECK(norm(f.v - cross(f.normal, f.u)) < 1e-9);
+    CHECK(one[i].unmapped == 0);
+  }
+}
+
+TEST_CASE("the automatic ray count keeps neighbouring rays at most h apart at the radius") {
+  const Model m = exact(make_icosphere(4));
+  const double h = mean_edge(m);
+  CHECK(auto_directions(m, 5 * h) == 32);  // ceil(2 pi 5)
+  CHECK(auto_directions(m, 1.0) == int(std::ceil(2.0 * std::numbers::pi / h)));
+  CHECK(auto_directions(m, 0.01 * h) == 8);
+  CHECK_THROWS_AS(auto_directions(m, 0.0), InputError);
+  CHECK_THROWS_WITH_AS(auto_directions(m, 1e7 * h), doctest::Contains("more than 1e6 rays"), InputError);
+}
+
+TEST_CASE("on a flat disc every seed's batch map is the plane's coordinates in its frame") {
+  const Model m = make_model(make_disc(12, 48));
+  std::vector<SurfacePoint> seeds;
+  for (const std::uint32_t v : random_vertices(m.mesh(), 40, 3)) seeds.push_back(vertex_point(m, v));
+  double error = 0.0;
+  std::size_t missed = 0, mapped = 0;
+  compute_expmaps(m, seeds, {.radius = 0.6}, [&](const SeedExpMap& map) {
+    const Vec3 p = m.mesh().position(map.seed);
+    std::vector<char> has(m.mesh().vertex_count(), 0);
+    for (std::size_t k = 0; k < map.vertex.size(); ++k) {
+      const Vec3 q = m.mesh().position(Vertex{map.vertex[k]});
+      has[map.vertex[k]] = 1;
+      error = std::max(error, std::hypot(map.uv[k][0] - dot(q - p, map.frame.u), map.uv[k][1] - dot(q - p, map.frame.v)));
+    }
+    mapped += map.vertex.size();
+    // The disc is convex: every vertex within r of the seed and away from the rim is reached.
+    for (std::size_t v = 0; v < has.size(); ++v) {
+      const Vec3 q = m.mesh().position(Vertex{std::uint32_t(v)});
+      missed += !has[v] && norm(q - p) < 0.95 * 0.6 && norm(q) < 0.9;
+    }
+  });
+  MESSAGE("40 seeds, r 0.6: " << mapped << " vertices mapped, max error " << error);
+  CHECK(error < 1e-9);
+  CHECK(missed == 0);
+}
+
+TEST_CASE("on a cylinder the map is the unrolled plane's coordinates") {
+  // Developable: the exponential map at p is the plane the cylinder unrolls onto, (phi - phi_p,
+  // z - z_p) in the frame of the tangents t_phi and t_z. r = 1.2 < pi, short of where the rays
+  // meet behind the cylinder.
+  const Model m = exact(cylinder(64, 40));
+  const double h = mean_edge(m);
+  std::vector<SurfacePoint> seeds;
+  for (const std::uint32_t v : {20u * 64 + 3, 20u * 64 + 40, 18u * 64 + 11}) seeds.push_back(vertex_point(m, v));
+  double max = 0.0, sum = 0.0;
+  std::size_t mapped = 0, missed = 0;
+  compute_expmaps(m, seeds, {.radius = 1.2}, [&](const SeedExpMap& map) {
+    const Vec3 p = m.mesh().position(map.seed);
+    const double phi_p = std::atan2(p.y, p.x);
+    const Vec3 t_phi{-std::sin(phi_p), std::cos(phi_p), 0.0}, t_z{0.0, 0.0, 1.0};
+    std::vector<char> has(m.mesh().vertex_count(), 0);
+    for (std::size_t k = 0; k < map.vertex.size(); ++k) {
+      const Vec3 q = m.mesh().position(Vertex{map.vertex[k]});
+      has[map.vertex[k]] = 1;
+      const double x = std::remainder(std::atan2(q.y, q.x) - phi_p, 2.0 * std::numbers::pi), z = q.z - p.z;
+      const Vec3 d = x * t_phi + z * t_z;  // the unrolled offset, as a tangent vector at p
+      const double error = std::hypot(map.uv[k][0] - dot(d, map.frame.u), map.uv[k][1] - dot(d, map.frame.v));
+      max = std::max(max, error);
+      sum += error;
+      ++mapped;
+    }
+    for (std::size_t v = 0; v < has.size(); ++v) {
+      const Vec3 q = m.mesh().position(Vertex{std::uint32_t(v)});
+      const double x = std::remainder(std::atan2(q.y, q.x) - phi_p, 2.0 * std::numbers::pi);
+      missed += !has[v] && std::hypot(x, q.z - p.z) < 0.95 * 1.2;
+    }
+  });
+  MESSAGE("cylinder 64 x 40 (h " << h << "), r 1.2: " << mapped << " mapped, uv error max " << max << ", mean "
+                                 << sum / double(mapped));
+  // Measured (2026-12-23): max 5.2e-5, mean 1.5e-5, the rays' and M-hat's distance from the
+  // cylinder (M-hat with exact normals deviates from the circle by O(h^4)).
+  CHECK(missed == 0);
+  CHECK(max < 1e-4);
+  CHECK(sum / double(mapped) < 3e-5);
+}
+
+TEST_CASE("on a Moebius strip theta stays continuous along the rays across the twisted seam") {
+  // Where the strip's faces flip orientation, the rays carry their normals on continuously, so
+  // uv of neighbouring vertices are as far apart as the vertices (a flip of theta across the seam
+  // would mirror one side: jumps of the order of rho).
+  const Model m = make_model(moebius(64, 6, 0.4));
+  const HalfedgeMesh& mesh = m.mesh();
+  const double h = mean_edge(m);
+  REQUIRE(mesh.twisted_edge_count() > 0);
+  std::uint32_t seed_vertex = 0;  // an interior vertex on a twisted edge
+  for (std::uint32_t e = 0; e < mesh.edge_count() && seed_vertex == 0; ++e)
+    for (const Vertex v : {mesh.tail(HalfedgeMesh::halfedge(Edge{e})), mesh.tip(HalfedgeMesh::halfedge(Edge{e}))})
+      if (mesh.twisted(Edge{e}) && !mesh.is_boundary(v) && seed_vertex == 0) seed_vertex = v.idx();
+  REQUIRE(!mesh.is_boundary(Vertex{seed_vertex}));
+  const std::vector<SeedExpMap> maps = batch(m, {vertex_point(m, seed_vertex)}, {.radius = 3 * h}, 2);
+  const SeedExpMap& map = maps.at(0);
+  std::vector<std::optional<std::array<double, 2>>> uv(mesh.vertex_count());
+  for (std::size_t k = 0; k < map.vertex.size(); ++k) uv[map.vertex[k]] = map.uv[k];
+  std::size_t edges = 0, twisted = 0, jumps = 0;
+  double worst = 0.0;
+  for (std::uint32_t e = 0; e < mesh.edge_count(); ++e) {
+    const Halfedge he = HalfedgeMesh::halfedge(Edge{e});
+    const Vertex a = mesh.tail(he), b = mesh.tip(he);
+    if (!uv[a.idx()] || !uv[b.idx()]) continue;
+    ++edges;
+    twisted += mesh.twisted(Edge{e});
+    const double d = std::hypot((*uv[a.idx()])[0] - (*uv[b.idx()])[0], (*uv[a.idx()])[1] - (*uv[b.idx()])[1]);
+    const double length = norm(mesh.position(a) - mesh.position(b));
+    worst = std::max(worst, d / length);
+    jumps += d > 1.2 * length;
+  }
+  MESSAGE("moebius seed v:" << seed_vertex << ", r 3h: " << map.vertex.size() << " mapped, " << edges << " edges with both ends, "
+                            << twisted << " of them twisted; largest |duv| / length " << worst);
+  // Measured (2026-12-23): largest ratio 1.02 (the strip bends little over 3 h).
+  CHECK(twisted >= 3);
+  CHECK(jumps == 0);
+}
+
+TEST_CASE("unmapped counts the vertices certainly within r that got no uv") {
+  const Model m = exact(make_icosphere(4));
+  const std::vector<SurfacePoint> seeds{vertex_seed(m, 100)};
+  // Within the injectivity radius nothing is left out; beyond it the vertices under crossed rays are.
+  const std::vector<SeedExpMap> inside = batch(m, seeds, {.radius = 1.0, .directions = 60}, 2);
+  CHECK(inside.at(0).unmapped == 0);
+  const std::vector<SeedExpMap> beyond = batch(m, seeds, {.radius = 3.5, .directions = 60}, 2);
+  CHECK(beyond.at(0).ambiguous > 50);
+  CHECK(beyond.at(0).unmapped >= beyond.at(0).ambiguous);
+  CHECK(beyond.at(0).vertex.size() + beyond.at(0).unmapped == m.mesh().vertex_count());
+  // A seed that is not a point of the mesh is refused before anything is mapped, naming its index.
+  std::size_t calls = 0;
+  CHECK_THROWS_WITH_AS(compute_expmaps(m, std::vector<SurfacePoint>{seeds[0], SurfacePoint{Face{99999}, {1, 0, 0}}},
+                                       {.radius = 1.0}, [&](const SeedExpMap&) { ++calls; }),
+                       doctest::Contains("seed 1"), InputError);
+  CHECK(calls == 0);
 }

@@ -1,10 +1,15 @@
 #include "geotrace/engine/expmap.h"
 
-#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/info.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
+#include <mutex>
 #include <numbers>
 #include <ostream>
 #include <string>
@@ -21,18 +26,19 @@ struct Sample {
   Vec3 flat;    // on M
   Vec3 lifted;  // the M-hat point at the same face coordinates
   Vec3 normal;  // unit M-hat normal there, oriented continuously along the ray from the seed's
+  Vec3 curve;   // the traced curve's point (on M-hat for png1)
   double rho = 0.0;
 };
 
 Sample lerp(const Sample& a, const Sample& b, double w) {
   return {a.flat + w * (b.flat - a.flat), a.lifted + w * (b.lifted - a.lifted),
-          normalize(a.normal + w * (b.normal - a.normal)), a.rho + w * (b.rho - a.rho)};
+          normalize(a.normal + w * (b.normal - a.normal)), a.curve + w * (b.curve - a.curve), a.rho + w * (b.rho - a.rho)};
 }
 
 // A step point of a ray: its sample, and the traced curve's point and unit tangent there.
 struct StepPoint {
   Sample sample;
-  Vec3 curve, tangent;
+  Vec3 tangent;
 };
 
 // The arc length of a curve between two points a chord c apart whose unit tangents there make the
@@ -52,11 +58,12 @@ Sample between(const StepPoint& a, const StepPoint& b, double arc, double w, boo
   Sample s = lerp(a.sample, b.sample, w);
   if (!tangents) return s;
   const double w2 = w * w, w3 = w2 * w;
-  const Vec3 curve = (2 * w3 - 3 * w2 + 1) * a.curve + (w3 - 2 * w2 + w) * arc * a.tangent + (-2 * w3 + 3 * w2) * b.curve +
-                     (w3 - w2) * arc * b.tangent;
-  const Vec3 along = a.curve + w * (b.curve - a.curve);  // where the linear interpolation put the curve
+  const Vec3 curve = (2 * w3 - 3 * w2 + 1) * a.sample.curve + (w3 - 2 * w2 + w) * arc * a.tangent +
+                     (-2 * w3 + 3 * w2) * b.sample.curve + (w3 - w2) * arc * b.tangent;
+  const Vec3 along = a.sample.curve + w * (b.sample.curve - a.sample.curve);  // where the linear interpolation put the curve
   s.flat = s.flat + (curve - along);
   s.lifted = s.lifted + (curve - along);
+  s.curve = curve;
   return s;
 }
 
@@ -66,23 +73,25 @@ Sample between(const StepPoint& a, const StepPoint& b, double arc, double w, boo
 // A ray traced with tangents (png1's automatic steps, about an edge long) measures each step's arc
 // from its chord and end tangents instead, and interpolates between its step points along the
 // Hermite cubic (between()).
-std::vector<Sample> sample_ray(const Model& model, const GeodesicPath& ray, double delta, const Vec3& seed_normal) {
+void sample_ray(const Model& model, const GeodesicPath& ray, double delta, const Vec3& seed_normal,
+                std::vector<Sample>& samples) {
   const bool tangents = !ray.tangents.empty();
-  std::vector<StepPoint> steps;
+  thread_local std::vector<StepPoint> steps;  // reused: no allocation per ray
+  steps.clear();
   for (std::size_t i = 0; i < ray.points.size(); ++i) {
     const PathPoint& p = ray.points[i];
     if (p.crossing) continue;
     const SurfaceSample lifted = model.surface().eval(p.point);
-    StepPoint q{{p.xyz, lifted.position, lifted.normal, 0.0}, p.surface_xyz, tangents ? ray.tangents[i] : Vec3{}};
+    StepPoint q{{p.xyz, lifted.position, lifted.normal, p.surface_xyz, 0.0}, tangents ? ray.tangents[i] : Vec3{}};
     if (dot(q.sample.normal, steps.empty() ? seed_normal : steps.back().sample.normal) < 0.0) q.sample.normal = -q.sample.normal;
     if (!steps.empty()) {
       const StepPoint& b = steps.back();
-      const double chord = norm(q.curve - b.curve);
+      const double chord = norm(q.sample.curve - b.sample.curve);
       q.sample.rho = b.sample.rho + (tangents ? arc_from_chord(chord, b.tangent, q.tangent) : chord);
     }
     steps.push_back(q);
   }
-  std::vector<Sample> samples;
+  samples.clear();
   const double end = steps.back().sample.rho;
   std::size_t m = 0;
   for (std::size_t j = 0; double(j) * delta < end - 1e-9 * delta; ++j) {
@@ -93,7 +102,6 @@ std::vector<Sample> sample_ray(const Model& model, const GeodesicPath& ray, doub
     samples.back().rho = s;
   }
   samples.push_back(steps.back().sample);
-  return samples;
 }
 
 // A cell of a sector: corners a[j], a[j+1], b[j+1], b[j] on M, counter-clockwise about the
@@ -105,6 +113,9 @@ struct Cell {
   double tol = 0.0;     // a vertex at most this far from the cell is inside
   bool folded = false;  // the sector's rays have crossed here or before
   Vec3 lo, hi;          // bounding box grown by tol
+  // The circles' bulge term at the cell's inner and outer ends (s = 0, 1): uv's w w' less the
+  // surface's, w the chord between the rays at equal rho and w' its derivative in rho (bulge()).
+  std::array<double, 2> bulge{};
 };
 
 struct Sector {
@@ -118,16 +129,20 @@ bool in_box(const Vec3& p, const Vec3& lo, const Vec3& hi) {
   return p.x >= lo.x && p.y >= lo.y && p.z >= lo.z && p.x <= hi.x && p.y <= hi.y && p.z <= hi.z;
 }
 
-// The cells between rays a and b (b at the larger angle): the samples of equal index on both,
-// a triangle at the seed, then quads. `ua`, `ub` are the rays' unit directions in uv.
-Sector make_sector(const std::vector<Sample>& a, const std::vector<Sample>& b, const Uv& ua, const Uv& ub) {
-  Sector sector;
+// The cells between rays a and b (b at the larger angle), into `sector`: the samples of equal
+// index on both, a triangle at the seed, then quads. `ua`, `ub` are the rays' unit directions in
+// uv.
+void make_sector(const std::vector<Sample>& a, const std::vector<Sample>& b, const Uv& ua, const Uv& ub, Sector& sector) {
+  sector.cells.clear();
+  sector.lo = Vec3{HUGE_VAL, HUGE_VAL, HUGE_VAL};
+  sector.hi = Vec3{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
   bool folded = false;
+  const double uv_chord = std::hypot(ua[0] - ub[0], ua[1] - ub[1]);  // between the rays at rho = 1
   const std::size_t count = std::min(a.size(), b.size());
   for (std::size_t j = 0; j + 1 < count; ++j) {
     const std::array<const Sample*, 4> quad{&a[j], &a[j + 1], &b[j + 1], &b[j]};
     const std::size_t n = j == 0 ? 3 : 4;  // the first cell is a triangle
-    Cell cell;
+    Cell& cell = sector.cells.emplace_back();
     Vec3 normal;
     double offset = 0.0, bend = 0.0, diameter = 0.0;
     for (std::size_t i = 0; i < 4; ++i) {
@@ -136,15 +151,18 @@ Sector make_sector(const std::vector<Sample>& a, const std::vector<Sample>& b, c
       cell.uv[i] = {quad[i]->rho * direction[0], quad[i]->rho * direction[1]};
       normal += quad[i]->normal;
       offset = std::max(offset, norm(quad[i]->flat - quad[i]->lifted));
-      for (std::size_t k = 0; k < 4; ++k) {
-        bend = std::max(bend, std::abs(dot(quad[k]->lifted - quad[i]->lifted, quad[i]->normal)));
+      for (std::size_t k = i + 1; k < 4; ++k) {
+        const Vec3 d = quad[k]->lifted - quad[i]->lifted;
+        bend = std::max({bend, std::abs(dot(d, quad[i]->normal)), std::abs(dot(d, quad[k]->normal))});
         diameter = std::max(diameter, norm(quad[k]->flat - quad[i]->flat));
       }
     }
+    // Folded: the rays' curves (on M-hat, smooth; the corners' feet on M can shift sideways by
+    // more than a thin cell's width at the mesh's kinks) no longer turn counter-clockwise.
     for (std::size_t i = 0; i < n; ++i) {
-      const Vec3& p = quad[(i + n - 1) % n]->flat;
-      const Vec3& v = quad[i]->flat;
-      const Vec3& q = quad[(i + 1) % n]->flat;
+      const Vec3& p = quad[(i + n - 1) % n]->curve;
+      const Vec3& v = quad[i]->curve;
+      const Vec3& q = quad[(i + 1) % n]->curve;
       if (!(dot(cross(v - p, q - v), normal) > 0.0)) folded = true;
     }
     const auto& c = cell.corner;
@@ -159,9 +177,18 @@ Sector make_sector(const std::vector<Sample>& a, const std::vector<Sample>& b, c
     cell.hi = max(max(c[0], c[1]), max(c[2], c[3])) + grow;
     sector.lo = min(sector.lo, cell.lo);
     sector.hi = max(sector.hi, cell.hi);
-    sector.cells.push_back(cell);
+    // The bulge: chords w between the rays' curve points and their uv counterparts, at both ends.
+    const double inner = 0.5 * (a[j].rho + b[j].rho), outer = 0.5 * (a[j + 1].rho + b[j + 1].rho);
+    const double w0 = norm(a[j].curve - b[j].curve), w1 = norm(a[j + 1].curve - b[j + 1].curve);
+    // Only where both rays have their samples at equal rho (up to the rounding of the arc lengths
+    // at the rays' ends), not in a last cell where they end apart, at a boundary.
+    const double slack = 1e-6 * outer;
+    const bool level = std::abs(a[j].rho - b[j].rho) <= slack && std::abs(a[j + 1].rho - b[j + 1].rho) <= slack;
+    if (level && outer - inner > 0.0) {
+      const double dw = (w1 - w0) / (outer - inner);
+      cell.bulge = {uv_chord * uv_chord * inner - w0 * dw, uv_chord * uv_chord * outer - w1 * dw};
+    }
   }
-  return sector;
 }
 
 double cross2(const Uv& a, const Uv& b) { return a[0] * b[1] - a[1] * b[0]; }
@@ -222,6 +249,14 @@ Location locate(const std::vector<Sector>& sectors, const Vec3& x, double agree)
       Uv uv{};
       for (int i = 0; i < 4; ++i)
         for (int d = 0; d < 2; ++d) uv[d] += w[i] * cell.uv[i][d];
+      // The geodesic circle through a vertex bulges out of the chord between the rays by w^2 k / 8
+      // mid-sector (k its geodesic curvature, w'/w), the uv circle by its own: the difference,
+      // along the radius, takes the bilinear blend's O(dtheta^2) error out (§7).
+      const double radius = std::hypot(uv[0], uv[1]);
+      if (radius > 0.0) {
+        const double push = 0.5 * t * (1.0 - t) * ((1.0 - s) * cell.bulge[0] + s * cell.bulge[1]) / radius;
+        uv = {uv[0] * (1.0 + push), uv[1] * (1.0 + push)};
+      }
       for (int d = 0; d < 2; ++d) {
         lo[d] = std::min(lo[d], uv[d]);
         hi[d] = std::max(hi[d], uv[d]);
@@ -236,63 +271,348 @@ Location locate(const std::vector<Sector>& sectors, const Vec3& x, double agree)
   return out;
 }
 
-}  // namespace
+// What one thread reuses from seed to seed: marks of the vertices looked at (by epoch, so that
+// nothing is cleared per seed), their distances along edges, and the search's queues.
+struct Scratch {
+  std::vector<std::uint32_t> seen;  // == epoch: looked at for the current seed
+  std::vector<double> distance;     // along edges from the seed, for seen vertices
+  std::uint32_t epoch = 0;
+  std::vector<std::uint32_t> candidates, queue;
+  std::vector<std::pair<double, std::uint32_t>> heap;
+  std::vector<std::vector<Sample>> samples;
+  std::vector<double> angles;
+  std::vector<std::uint32_t> order, merged;
+  std::vector<Sector> sectors;
+  std::vector<Location> located;
 
-ExpMap compute_expmap(const Model& model, const SurfacePoint& seed, const ExpMapOptions& options) {
+  explicit Scratch(std::size_t vertices) : seen(vertices, 0), distance(vertices, 0.0) {}
+  void next_seed() {
+    if (++epoch == 0) {  // wrapped after 2^32 seeds: forget every mark
+      std::fill(seen.begin(), seen.end(), 0);
+      epoch = 1;
+    }
+  }
+};
+
+// The longest edge at each vertex: how far beyond r a vertex of a face the disc reaches may lie.
+std::vector<double> longest_edges(const HalfedgeMesh& mesh) {
+  std::vector<double> reach(mesh.vertex_count(), 0.0);
+  for (std::size_t e = 0; e < mesh.edge_count(); ++e) {
+    const Halfedge h = HalfedgeMesh::halfedge(Edge{std::uint32_t(e)});
+    const Vertex a = mesh.tail(h), b = mesh.tip(h);
+    const double length = norm(mesh.position(a) - mesh.position(b));
+    reach[a.idx()] = std::max(reach[a.idx()], length);
+    reach[b.idx()] = std::max(reach[b.idx()], length);
+  }
+  return reach;
+}
+
+// Everything a batch checks and computes once.
+struct Setup {
+  double delta = 0.0;  // the sample spacing
+  TraceOptions trace;
+  std::vector<double> reach;  // longest_edges()
+};
+
+Setup set_up(const Model& model, const ExpMapOptions& options) {
   if (!(options.radius > 0.0) || !std::isfinite(options.radius))
     throw InputError("expmap: radius must be a positive finite number, got " + std::to_string(options.radius));
-  if (options.directions < 3)
+  if (options.directions != 0 && options.directions < 3)
     throw InputError("expmap: at least 3 directions are needed, got " + std::to_string(options.directions));
-  const double delta = options.trace.step.length(model.mean_edge_length());
-  if (!(delta > 0.0) || !std::isfinite(delta))
-    throw InputError("expmap: step must be a positive finite number, got " + std::to_string(delta));
+  Setup setup;
+  const bool automatic = options.method == Method::png1 && options.trace.control == StepControl::automatic;
+  setup.delta = (automatic ? options.samples : options.trace.step).length(model.mean_edge_length());
+  if (!(setup.delta > 0.0) || !std::isfinite(setup.delta))
+    throw InputError(std::string("expmap: ") + (automatic ? "sample spacing" : "step") +
+                     " must be a positive finite number, got " + std::to_string(setup.delta));
+  setup.trace = options.trace;
+  setup.trace.length = options.radius;
+  // Automatic steps are about an edge long: the samples between them follow the curve's tangents.
+  setup.trace.tangents = automatic;
+  check_trace_options(model, options.method, setup.trace);
+  setup.reach = longest_edges(model.mesh());
+  return setup;
+}
+
+void check_seed(const Model& model, const SurfacePoint& seed, const std::string& which) {
   if (!seed.face.valid() || seed.face.idx() >= model.mesh().face_count() ||
       !std::all_of(seed.bary.begin(), seed.bary.end(), [](double b) { return std::isfinite(b); }))
-    throw InputError("expmap: the seed is not a point of the mesh");
+    throw InputError("expmap: " + which + " is not a point of the mesh");
+}
 
-  ExpMap map;
-  map.seed = seed;
-  map.radius = options.radius;
-  const std::size_t n = std::size_t(options.directions);
-  TraceOptions trace_options = options.trace;
-  trace_options.length = options.radius;
-  // Automatic steps are about an edge long: the samples between them follow the curve's tangents.
-  trace_options.tangents = options.method == Method::png1 && options.trace.control == StepControl::automatic;
-  const Vec3 seed_normal = model.surface().eval(seed).normal;
-  map.rays.resize(n);
-  std::vector<std::vector<Sample>> samples(n);
-  tbb::parallel_for(std::size_t(0), n, [&](std::size_t k) {
-    map.rays[k] = trace(model, options.method, seed, direction_at_angle(model, seed, 360.0 * double(k) / double(n)),
-                        trace_options);
-    samples[k] = sample_ray(model, map.rays[k], delta, seed_normal);
-  });
+ExpMapFrame frame_at(const Model& model, const SurfacePoint& seed) {
+  ExpMapFrame frame;
+  frame.normal = model.surface().eval(seed).normal;
+  frame.u = direction_at_angle(model, seed, 0.0);
+  frame.v = direction_at_angle(model, seed, 90.0);
+  return frame;
+}
 
-  std::vector<Sector> sectors(n);
-  tbb::parallel_for(std::size_t(0), n, [&](std::size_t k) {
-    auto direction = [n](std::size_t i) {
-      const double theta = 2.0 * std::numbers::pi * double(i) / double(n);
+// The vertices that may lie in the disc, into scratch.candidates (ascending), each with its
+// distance from the seed along edges: a search out from the seed's face that goes on through a
+// vertex u while |u - x0| <= extent + reach(u), extent being how far from the seed point x0 any
+// cell reaches (its corners plus its tolerance). A vertex in a cell lies in a face the rays or
+// the cells overlap, whose corners are within extent plus that face's longest edge of x0; faces
+// overlapping the disc are edge-connected through such corners, so the search finds them all
+// while it looks at no more than the disc and one ring of edges around it.
+void find_candidates(const HalfedgeMesh& mesh, const Setup& setup, const SurfacePoint& seed, const Vec3& x0,
+                     double extent, Scratch& scratch) {
+  scratch.candidates.clear();
+  scratch.heap.clear();
+  auto& heap = scratch.heap;
+  const auto later = [](const std::pair<double, std::uint32_t>& a, const std::pair<double, std::uint32_t>& b) {
+    return a.first > b.first || (a.first == b.first && a.second > b.second);
+  };
+  // Dijkstra along edges from the seed point: the order is the distance's, so each vertex is
+  // settled once and its distance is final when it is expanded.
+  for (const Vertex c : mesh.corners(seed.face)) {
+    heap.push_back({norm(mesh.position(c) - x0), c.idx()});
+    std::push_heap(heap.begin(), heap.end(), later);
+  }
+  while (!heap.empty()) {
+    std::pop_heap(heap.begin(), heap.end(), later);
+    const auto [d, u] = heap.back();
+    heap.pop_back();
+    if (scratch.seen[u] == scratch.epoch) continue;
+    scratch.seen[u] = scratch.epoch;
+    scratch.distance[u] = d;
+    scratch.candidates.push_back(u);
+    const Vec3& p = mesh.position(Vertex{u});
+    if (!(norm(p - x0) <= extent + setup.reach[u])) continue;
+    for (const Dart dart : mesh.outgoing(Vertex{u})) {
+      const Vertex w = mesh.tip(dart.h);
+      if (scratch.seen[w.idx()] == scratch.epoch) continue;
+      heap.push_back({d + norm(mesh.position(w) - p), w.idx()});
+      std::push_heap(heap.begin(), heap.end(), later);
+    }
+  }
+  std::sort(scratch.candidates.begin(), scratch.candidates.end());
+}
+
+// The automatic count's refinement: at most this many rounds of bisection, and this many rays.
+constexpr int kRefineRounds = 6;
+constexpr std::size_t kMaxRays = 1000000;
+
+// A ray tracer per thread, made on first use (PathTracer reuses its buffers from ray to ray).
+class RayTracers {
+ public:
+  RayTracers(const Model& model, Method method, const TraceOptions& options)
+      : model_(model), method_(method), options_(options) {}
+  PathTracer& local() {
+    std::unique_ptr<PathTracer>& t = tracers_.local();
+    if (!t) t = std::make_unique<PathTracer>(model_, method_, options_);
+    return *t;
+  }
+
+ private:
+  const Model& model_;
+  Method method_;
+  const TraceOptions& options_;
+  tbb::enumerable_thread_specific<std::unique_ptr<PathTracer>> tracers_;
+};
+
+// One seed's map: its rays, sectors and the located candidates, into `out` (and its rays into
+// `rays` when given). `parallel`: the seed's rays and vertices on every thread (few seeds); else
+// all on this one (a batch keeps every thread busy with seeds).
+void map_seed(const Model& model, const Setup& setup, RayTracers& tracers, int n_rays, bool refine,
+              const SurfacePoint& seed, bool parallel, Scratch& scratch, SeedExpMap& out, std::vector<GeodesicPath>* rays) {
+  const auto for_each = [parallel](std::size_t count, const auto& body) {
+    if (parallel)
+      tbb::parallel_for(std::size_t(0), count, body);
+    else
+      for (std::size_t k = 0; k < count; ++k) body(k);
+  };
+  out.seed = seed;
+  out.frame = frame_at(model, seed);
+  out.vertex.clear();
+  out.uv.clear();
+  out.ambiguous = out.unmapped = 0;
+  // The rays, in the order traced (samples[i], angles[i] in degrees), and `order`, their indices
+  // by angle. The automatic count then bisects every gap where neighbouring rays drift apart by
+  // more than the spacing (rays spreading faster than in the plane: negative curvature, ridges),
+  // round after round.
+  auto& samples = scratch.samples;
+  auto& angles = scratch.angles;
+  auto& order = scratch.order;
+  std::vector<GeodesicPath> traced;  // with `rays` only
+  const auto trace_rays = [&](std::size_t first) {
+    const std::size_t count = angles.size();
+    samples.resize(count);
+    if (rays) traced.resize(count);
+    for_each(count - first, [&](std::size_t i) {
+      const std::size_t k = first + i;
+      GeodesicPath ray = tracers.local().trace(seed, direction_at_angle(model, seed, angles[k]));
+      sample_ray(model, ray, setup.delta, out.frame.normal, samples[k]);
+      if (rays) traced[k] = std::move(ray);
+    });
+  };
+  angles.clear();
+  order.clear();
+  for (int k = 0; k < n_rays; ++k) {
+    angles.push_back(360.0 * double(k) / double(n_rays));
+    order.push_back(std::uint32_t(k));
+  }
+  trace_rays(0);
+  if (refine) {
+    const double limit = kExpMapRaySpacing * model.mean_edge_length();
+    for (int round = 0; round < kRefineRounds && angles.size() < kMaxRays; ++round) {
+      const std::size_t first = angles.size();
+      auto& merged = scratch.merged;
+      merged.clear();
+      for (std::size_t i = 0; i < order.size(); ++i) {
+        const std::uint32_t a = order[i], b = order[(i + 1) % order.size()];
+        merged.push_back(a);
+        const std::vector<Sample>& sa = samples[a];
+        const std::vector<Sample>& sb = samples[b];
+        double gap = 0.0;
+        for (std::size_t j = 0; j < std::min(sa.size(), sb.size()); ++j) gap = std::max(gap, norm(sa[j].curve - sb[j].curve));
+        if (!(gap > limit) || angles.size() >= kMaxRays) continue;
+        const double end = i + 1 < order.size() ? angles[b] : angles[b] + 360.0;
+        merged.push_back(std::uint32_t(angles.size()));
+        angles.push_back(0.5 * (angles[a] + end));
+      }
+      if (angles.size() == first) break;
+      std::swap(order, merged);
+      trace_rays(first);
+    }
+  }
+  const std::size_t n = order.size();
+  out.directions = int(n);
+  if (rays) {
+    rays->clear();
+    for (const std::uint32_t k : order) rays->push_back(std::move(traced[k]));
+  }
+  auto& sectors = scratch.sectors;
+  sectors.resize(n);
+  for_each(n, [&](std::size_t k) {
+    auto direction = [&](std::size_t i) {
+      const double theta = angles[order[i]] * std::numbers::pi / 180.0;
       return Uv{std::cos(theta), std::sin(theta)};
     };
-    sectors[k] = make_sector(samples[k], samples[(k + 1) % n], direction(k), direction((k + 1) % n));
+    make_sector(samples[order[k]], samples[order[(k + 1) % n]], direction(k), direction((k + 1) % n), sectors[k]);
   });
 
   const HalfedgeMesh& mesh = model.mesh();
-  std::vector<Location> located(mesh.vertex_count());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.vertex_count()), [&](const auto& range) {
-    for (std::size_t v = range.begin(); v != range.end(); ++v) {
-      const Vertex vertex{std::uint32_t(v)};
-      if (mesh.is_referenced(vertex)) located[v] = locate(sectors, mesh.position(vertex), delta);
-    }
+  const Vec3 x0 = mesh.position(seed);
+  double extent = 0.0;
+  for (const Sector& sector : sectors)
+    for (const Cell& cell : sector.cells)
+      for (const Vec3& c : cell.corner) extent = std::max(extent, norm(c - x0) + cell.tol);
+  scratch.next_seed();
+  find_candidates(mesh, setup, seed, x0, extent, scratch);
+  const std::size_t m = scratch.candidates.size();
+  scratch.located.resize(m);
+  for_each(m, [&](std::size_t i) {
+    scratch.located[i] = locate(sectors, mesh.position(Vertex{scratch.candidates[i]}), setup.delta);
   });
-  map.uv.resize(mesh.vertex_count());
-  for (std::size_t v = 0; v < located.size(); ++v) {
-    if (located[v].state == Located::mapped) {
-      map.uv[v] = located[v].uv;
-      ++map.inside;
+  const double certain = 0.9 * setup.trace.length;
+  for (std::size_t i = 0; i < m; ++i) {
+    const std::uint32_t v = scratch.candidates[i];
+    const Location& at = scratch.located[i];
+    if (at.state == Located::mapped) {
+      out.vertex.push_back(v);
+      out.uv.push_back(at.uv);
+      continue;
     }
-    map.ambiguous += located[v].state == Located::ambiguous;
+    out.ambiguous += at.state == Located::ambiguous;
+    out.unmapped += at.state == Located::ambiguous || scratch.distance[v] <= certain;
   }
+}
+
+int ray_count(const Model& model, const ExpMapOptions& options) {
+  return options.directions != 0 ? options.directions : auto_directions(model, options.radius);
+}
+
+int thread_count(const ExpMapOptions& options) {
+  return options.threads > 0 ? options.threads : tbb::info::default_concurrency();
+}
+
+}  // namespace
+
+int auto_directions(const Model& model, double radius) {
+  if (!(radius > 0.0) || !std::isfinite(radius))
+    throw InputError("expmap: radius must be a positive finite number, got " + std::to_string(radius));
+  const double rays = std::ceil(2.0 * std::numbers::pi * radius / (kExpMapRaySpacing * model.mean_edge_length()));
+  if (!(rays <= 1e6))
+    throw InputError("expmap: radius " + std::to_string(radius) + " needs more than 1e6 rays (" +
+                     std::to_string(kExpMapRaySpacing) + " h apart); give --directions");
+  return std::max(8, int(rays));
+}
+
+ExpMap compute_expmap(const Model& model, const SurfacePoint& seed, const ExpMapOptions& options) {
+  const Setup setup = set_up(model, options);
+  check_seed(model, seed, "the seed");
+  const int n = ray_count(model, options);
+  ExpMap map;
+  map.seed = seed;
+  map.radius = options.radius;
+  Scratch scratch(model.mesh().vertex_count());
+  SeedExpMap sparse;
+  RayTracers tracers(model, options.method, setup.trace);
+  tbb::task_arena arena(thread_count(options));
+  arena.execute([&] { map_seed(model, setup, tracers, n, options.directions == 0, seed, true, scratch, sparse, &map.rays); });
+  map.frame = sparse.frame;
+  map.uv.resize(model.mesh().vertex_count());
+  for (std::size_t i = 0; i < sparse.vertex.size(); ++i) map.uv[sparse.vertex[i]] = sparse.uv[i];
+  map.inside = sparse.vertex.size();
+  map.ambiguous = sparse.ambiguous;
+  map.unmapped = sparse.unmapped;
   return map;
+}
+
+void compute_expmaps(const Model& model, std::span<const SurfacePoint> seeds, const ExpMapOptions& options,
+                     const std::function<void(SeedExpMap&)>& sink) {
+  const Setup setup = set_up(model, options);
+  for (std::size_t i = 0; i < seeds.size(); ++i) check_seed(model, seeds[i], "seed " + std::to_string(i));
+  const int n = ray_count(model, options);
+  const int threads = thread_count(options);
+  const std::size_t vertices = model.mesh().vertex_count();
+  tbb::enumerable_thread_specific<Scratch> scratch([vertices] { return Scratch(vertices); });
+  RayTracers tracers(model, options.method, setup.trace);
+  // Fewer seeds than threads: each seed's rays shared among the threads instead.
+  const bool parallel = seeds.size() < std::size_t(threads);
+  // The maps in flight, reused: the first stage takes one, the last gives it back.
+  std::mutex lock;
+  std::vector<std::unique_ptr<SeedExpMap>> all;
+  std::vector<SeedExpMap*> free;
+  std::size_t next = 0;
+  const auto hand_out = [&](tbb::flow_control& control) -> SeedExpMap* {
+    if (next == seeds.size()) {
+      control.stop();
+      return nullptr;
+    }
+    std::lock_guard guard(lock);
+    if (free.empty()) {
+      all.push_back(std::make_unique<SeedExpMap>());
+      free.push_back(all.back().get());
+    }
+    SeedExpMap* map = free.back();
+    free.pop_back();
+    map->index = next++;
+    return map;
+  };
+  const auto map_one = [&](SeedExpMap* map) {
+    if (parallel) {  // a thread waiting in the seed's parallel loops may start another seed: no thread-local scratch
+      Scratch own(vertices);
+      map_seed(model, setup, tracers, n, options.directions == 0, seeds[map->index], true, own, *map, nullptr);
+    } else {
+      map_seed(model, setup, tracers, n, options.directions == 0, seeds[map->index], false, scratch.local(), *map, nullptr);
+    }
+    return map;
+  };
+  const auto deliver = [&](SeedExpMap* map) {
+    sink(*map);
+    std::lock_guard guard(lock);
+    free.push_back(map);
+  };
+  using tbb::filter_mode, tbb::make_filter;
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    tbb::parallel_pipeline(std::size_t(threads) * 4,
+                           make_filter<void, SeedExpMap*>(filter_mode::serial_in_order, hand_out) &
+                               make_filter<SeedExpMap*, SeedExpMap*>(filter_mode::parallel, map_one) &
+                               make_filter<SeedExpMap*, void>(filter_mode::serial_in_order, deliver));
+  });
 }
 
 }  // namespace geotrace

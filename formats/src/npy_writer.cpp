@@ -10,6 +10,7 @@
 
 #include "geotrace/mesh/errors.h"
 #include "json.h"
+#include "little_endian.h"
 
 namespace geotrace {
 
@@ -63,21 +64,6 @@ constexpr std::array<ArraySpec, messages> kArrays{{
     {"tangents", "<f8", 8, 3, Rows::point, "the unit tangent at the point (--tangents only)"},
 }};
 constexpr const char* kMessagesFile = "messages.jsonl";
-
-// Appends `v` in little-endian byte order (the descr strings above say '<').
-template <class T>
-void put(std::string& out, T v) {
-  std::array<char, sizeof(T)> b;
-  std::memcpy(b.data(), &v, sizeof(T));
-  if constexpr (std::endian::native == std::endian::big) std::reverse(b.begin(), b.end());
-  out.append(b.data(), b.size());
-}
-
-void put(std::string& out, const Vec3& v) {
-  put(out, v.x);
-  put(out, v.y);
-  put(out, v.z);
-}
 
 bool is_npy_output(const fs::path& folder) {
   std::ifstream in(folder / "meta.json");

@@ -2,6 +2,7 @@
 import json
 
 from . import _geotrace
+from ._expmaps import ExpMaps
 from ._paths import Paths
 
 # The one default step of the library, the program and this module: error-controlled, with the
@@ -84,15 +85,29 @@ class Model:
                                       bool(adaptive), method, projection, int(threads), bool(pairs),
                                       bool(tangents)))
 
-    def expmap(self, seed, radius, n_directions=60, step=_DEFAULT_STEP, method="png1",
-               tolerance=None):
+    def expmap(self, seed, radius, n_directions=None, step=_DEFAULT_STEP, method="png1",
+               tolerance=None, threads=0):
         """The exponential map at one seed (a vertex id, a seed string, a 3D point or one
         (face, bary)): an (n_vertices, 2) float array of geodesic polar coordinates
         rho (cos theta, sin theta), NaN for vertices outside the disc of `radius` or where rays
-        cross (docs/mathematics.md §7). step: "auto" (the default; the rays sampled every h/16)
-        or a fixed step, also the sample spacing.
+        cross (docs/mathematics.md §7). n_directions: None (the default: rays at most h apart at
+        the radius, geotrace.expmap_directions) or at least 3. step: "auto" (the default; the rays
+        sampled every h/4) or a fixed step, also the sample spacing. threads: 0 for all cores.
+        For many seeds, expmaps() returns the same maps sparse.
         """
-        return self._core.expmap(seed, float(radius), int(n_directions), step, tolerance, method)
+        return self._core.expmap(seed, float(radius), n_directions, step, tolerance, method, int(threads))
+
+    def expmaps(self, seeds, radius, n_directions=None, step=_DEFAULT_STEP, method="png1",
+                threads=0, tolerance=None):
+        """The exponential maps of many seeds, sparse: ExpMaps with, for seed i, the vertices
+        within `radius` and their geodesic polar coordinates uv = rho (cos theta, sin theta)
+        about it (what `geotrace expmap --format npy` writes). seeds: every form trace() takes
+        (vertex ids, seed strings, (k, 3) points, (faces, bary)). n_directions, step, method,
+        tolerance, threads: as for expmap(); the result is the same for any thread count.
+        Ctrl-C stops a long batch with KeyboardInterrupt.
+        """
+        return ExpMaps(self._core.expmaps(seeds, float(radius), n_directions, step, tolerance, method,
+                                          int(threads)))
 
     def eval(self, faces, bary):
         """The smooth surface at face points: faces (k,) ids, bary (k, 3) barycentrics in each

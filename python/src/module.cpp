@@ -183,10 +183,20 @@ SurfacePoint one_seed(const Model& model, const py::handle& seed) {
   return s.points[0];
 }
 
-py::array expmap(const ModelPtr& model, const py::handle& seed, double radius, int n_directions, const py::handle& step,
-                 const py::handle& tolerance, const std::string& method) {
-  ExpMapOptions options{.radius = radius, .directions = n_directions, .method = method_argument(method),
-                        .trace = trace_options(step, tolerance, false, "normal")};
+// n_directions: None (auto: 0) or at least 3.
+int ray_count(const py::handle& n_directions) {
+  if (n_directions.is_none()) return 0;
+  const long long n = n_directions.cast<long long>();
+  if (n < 3 || n > 1000000)
+    throw InputError("n_directions must be None (automatic) or from 3 to 1000000, got " + std::to_string(n));
+  return int(n);
+}
+
+py::array expmap(const ModelPtr& model, const py::handle& seed, double radius, const py::handle& n_directions,
+                 const py::handle& step, const py::handle& tolerance, const std::string& method, int threads) {
+  if (threads < 0) throw InputError("threads must be 0 (all cores) or positive, got " + std::to_string(threads));
+  ExpMapOptions options{.radius = radius, .directions = ray_count(n_directions), .method = method_argument(method),
+                        .trace = trace_options(step, tolerance, false, "normal"), .threads = threads};
   const SurfacePoint start = one_seed(*model, seed);
   ExpMap map;
   {
@@ -199,6 +209,60 @@ py::array expmap(const ModelPtr& model, const py::handle& seed, double radius, i
     for (int k = 0; k < 2; ++k)
       w(py::ssize_t(v), k) = map.uv[v] ? (*map.uv[v])[std::size_t(k)] : std::numeric_limits<double>::quiet_NaN();
   return uv;
+}
+
+// Many seeds' maps, sparse: the arrays of geotrace.ExpMaps. Mapped in slabs of seeds, the GIL
+// released, so that Ctrl-C (checked between slabs) stops a long batch.
+py::dict expmaps(const ModelPtr& model, const py::handle& seed_arg, double radius, const py::handle& n_directions,
+                 const py::handle& step, const py::handle& tolerance, const std::string& method, int threads) {
+  if (threads < 0) throw InputError("threads must be 0 (all cores) or positive, got " + std::to_string(threads));
+  const Starts starts = python::starts(*model, seed_arg);
+  ExpMapOptions options{.radius = radius, .directions = ray_count(n_directions), .method = method_argument(method),
+                        .trace = trace_options(step, tolerance, false, "normal"), .threads = threads};
+  if (options.directions == 0) options.directions = auto_directions(*model, radius);
+  std::vector<std::int64_t> offsets{0}, unmapped;
+  std::vector<std::uint32_t> vertex;
+  std::vector<double> uv, frame;
+  const std::size_t count = starts.size();
+  offsets.reserve(count + 1);
+  unmapped.reserve(count);
+  frame.reserve(9 * count);
+  const std::span<const SurfacePoint> all(starts.points);
+  const auto add = [&](const SeedExpMap& map) {
+    vertex.insert(vertex.end(), map.vertex.begin(), map.vertex.end());
+    for (const auto& [u, v] : map.uv) uv.push_back(u), uv.push_back(v);
+    for (const Vec3& e : {map.frame.u, map.frame.v, map.frame.normal}) frame.insert(frame.end(), {e.x, e.y, e.z});
+    offsets.push_back(std::int64_t(vertex.size()));
+    unmapped.push_back(std::int64_t(map.unmapped));
+  };
+  if (count == 0) {
+    py::gil_scoped_release free;
+    compute_expmaps(*model, all, options, add);  // checks the options all the same
+  }
+  for (std::size_t first = 0, slab = 64; first < count; first += slab, slab = std::min<std::size_t>(2 * slab, 4096)) {
+    {
+      py::gil_scoped_release free;
+      compute_expmaps(*model, all.subspan(first, std::min(slab, count - first)), options, add);
+    }
+    if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+  }
+  const auto array = [](auto& values, std::vector<py::ssize_t> shape) {
+    using T = typename std::decay_t<decltype(values)>::value_type;
+    py::array_t<T> out(shape);
+    std::copy(values.begin(), values.end(), out.mutable_data());
+    return out;
+  };
+  py::dict d;
+  d["offsets"] = array(offsets, {py::ssize_t(count + 1)});
+  d["vertex"] = array(vertex, {py::ssize_t(vertex.size())});
+  d["uv"] = array(uv, {py::ssize_t(vertex.size()), 2});
+  d["frame"] = array(frame, {py::ssize_t(count), 3, 3});
+  d["unmapped"] = array(unmapped, {py::ssize_t(count)});
+  d["rays"] = options.directions;
+  d["radius"] = radius;
+  d["method"] = to_string(options.method);
+  d["seeds"] = py::cast(starts.names);
+  return d;
 }
 
 py::tuple evaluate(const ModelPtr& model, const py::handle& faces, const py::handle& bary) {
@@ -300,7 +364,8 @@ void bind_model(py::module_& m) {
       .def_property_readonly("path", &Model::path)
       .def("trace", &trace, "seeds"_a, "length"_a, "directions"_a, "n_directions"_a, "angles"_a, "step"_a,
            "tolerance"_a, "adaptive"_a, "method"_a, "projection"_a, "threads"_a, "pairs"_a, "tangents"_a)
-      .def("expmap", &expmap, "seed"_a, "radius"_a, "n_directions"_a, "step"_a, "tolerance"_a, "method"_a)
+      .def("expmap", &expmap, "seed"_a, "radius"_a, "n_directions"_a, "step"_a, "tolerance"_a, "method"_a, "threads"_a)
+      .def("expmaps", &expmaps, "seeds"_a, "radius"_a, "n_directions"_a, "step"_a, "tolerance"_a, "method"_a, "threads"_a)
       .def("eval", &evaluate, "faces"_a, "bary"_a)
       .def(
           "trace_from_vertex",

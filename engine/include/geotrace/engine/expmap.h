@@ -31,7 +31,10 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
+#include <functional>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "geotrace/engine/model.h"
@@ -39,27 +42,78 @@
 
 namespace geotrace {
 
+// The automatic ray count (ExpMapOptions::directions = 0) keeps neighbouring rays at most this
+// fraction of the mean edge length h apart at radius r, as the plane measures it: N = ceil(2 pi r /
+// (kExpMapRaySpacing h)), at least 8. The interpolation error between rays falls with the square
+// of their spacing (docs/mathematics.md §7), so this one number sets it for every radius; on a
+// surface of negative curvature rays spread faster than in the plane and the spacing grows with
+// them.
+inline constexpr double kExpMapRaySpacing = 1.0;
+// The rays auto_directions() gives a disc of radius `radius` on `model`; throws InputError for a
+// radius not positive and finite, or more than 1e6 rays.
+int auto_directions(const Model& model, double radius);
+
 struct ExpMapOptions {
   double radius = 0.0;  // geodesic radius r of the disc, > 0
-  int directions = 60;  // N radial geodesics at angles 360 k / N (direction_at_angle convention), >= 3
+  // N radial geodesics at angles 360 k / N (direction_at_angle convention), >= 3; 0 (the default):
+  // auto_directions(model, radius).
+  int directions = 0;
   Method method = Method::png1;
   TraceOptions trace;  // control (automatic unless set), step (also the sample spacing, > 0), adaptive, projection; length is set to radius
+  // png1's automatic steps (about an edge long): the spacing of the samples along a ray, > 0. A
+  // fixed step and the straightest rays are sampled at the step.
+  Length samples = Length::relative(0.25);
+  int threads = 0;     // 0: all cores; the result is the same for any count
+};
+
+// A seed's tangent frame in 3D: uv = rho (cos theta, sin theta) is the direction
+// cos theta u + sin theta v at the seed. u is direction_at_angle(seed, 0), v the one at 90
+// degrees (normal x u), normal the unit M-hat normal there.
+struct ExpMapFrame {
+  Vec3 u, v, normal;
 };
 
 struct ExpMap {
   SurfacePoint seed;
   double radius = 0.0;  // r, as asked
+  ExpMapFrame frame;
   std::vector<GeodesicPath> rays;                        // ray k at angle 360 k / N (with tangents, for automatic steps)
   std::vector<std::optional<std::array<double, 2>>> uv;  // per mesh vertex: rho (cos theta, sin theta), or nullopt
   std::size_t inside = 0;     // vertices given uv
   // Vertices left without uv because rays crossed over them (beyond the injectivity radius):
   // found in cells of two or more sectors with different uv, or in a folded cell.
   std::size_t ambiguous = 0;
+  std::size_t unmapped = 0;  // SeedExpMap::unmapped
+};
+
+// One seed's map in sparse form, as compute_expmaps() delivers it.
+struct SeedExpMap {
+  std::size_t index = 0;  // the seed's index in the batch
+  SurfacePoint seed;
+  ExpMapFrame frame;
+  int directions = 0;                        // rays traced
+  std::vector<std::uint32_t> vertex;         // the vertices given uv, ascending
+  std::vector<std::array<double, 2>> uv;     // theirs: rho (cos theta, sin theta)
+  std::size_t ambiguous = 0;                 // ExpMap::ambiguous
+  // Vertices certainly within r that got no uv: the ambiguous ones, and those at most 0.9 r from
+  // the seed along mesh edges (a path on M, so no shorter than the geodesic but for the chords'
+  // O(h^2): 10 % is room for edges that bend by up to 90 degrees) that no cell covers, e.g.
+  // behind a boundary the rays end at.
+  std::size_t unmapped = 0;
 };
 
 // Traces the rays (in parallel; the result does not depend on the thread count) and maps the
-// vertices. Throws InputError for radius <= 0 or not finite, directions < 3, a step not positive
-// and finite, or a seed outside the mesh.
+// vertices. Throws InputError for radius <= 0 or not finite, directions < 3 (other than 0), a step
+// not positive and finite, or a seed outside the mesh.
 ExpMap compute_expmap(const Model& model, const SurfacePoint& seed, const ExpMapOptions& options);
+
+// The maps of many seeds, one at a time per thread (on options.threads threads, its rays traced in
+// parallel), handed to `sink` in seed order from one thread at a time. Only the vertices near a
+// seed are looked at (those reached from it along edges within about r), so a seed's cost does
+// not grow with the mesh, and at most a few maps per thread are in memory whatever the number of
+// seeds. Checks everything compute_expmap() does before the first seed (a seed outside the mesh:
+// InputError naming its index); an exception from `sink` cancels the batch and is rethrown.
+void compute_expmaps(const Model& model, std::span<const SurfacePoint> seeds, const ExpMapOptions& options,
+                     const std::function<void(SeedExpMap&)>& sink);
 
 }  // namespace geotrace
