@@ -441,7 +441,7 @@ TEST_CASE("on a flat disc every seed's batch map is the plane's coordinates in i
   std::vector<SurfacePoint> seeds;
   for (const std::uint32_t v : random_vertices(m.mesh(), 40, 3)) seeds.push_back(vertex_point(m, v));
   double error = 0.0;
-  std::size_t missed = 0, mapped = 0;
+  std::size_t missed = 0, rim_missed = 0, mapped = 0, unmapped = 0;
   compute_expmaps(m, seeds, {.radius = 0.6}, [&](const SeedExpMap& map) {
     const Vec3 p = m.mesh().position(map.seed);
     std::vector<char> has(m.mesh().vertex_count(), 0);
@@ -451,15 +451,24 @@ TEST_CASE("on a flat disc every seed's batch map is the plane's coordinates in i
       error = std::max(error, std::hypot(map.uv[k][0] - dot(q - p, map.frame.u), map.uv[k][1] - dot(q - p, map.frame.v)));
     }
     mapped += map.vertex.size();
-    // The disc is convex: every vertex within r of the seed and away from the rim is reached.
+    // The disc is convex: every vertex within r of the seed is reached; those on the rim in the
+    // caps between the rays' ends and the boundary, but for some next to seeds near the rim,
+    // between the rim and a ray that leaves it at a grazing angle.
     for (std::size_t v = 0; v < has.size(); ++v) {
       const Vec3 q = m.mesh().position(Vertex{std::uint32_t(v)});
-      missed += !has[v] && norm(q - p) < 0.95 * 0.6 && norm(q) < 0.9;
+      if (has[v] || !(norm(q - p) < 0.95 * 0.6)) continue;
+      ++(m.mesh().is_boundary(Vertex{std::uint32_t(v)}) ? rim_missed : missed);
     }
+    unmapped += map.unmapped;
   });
-  MESSAGE("40 seeds, r 0.6: " << mapped << " vertices mapped, max error " << error);
+  MESSAGE("40 seeds, r 0.6: " << mapped << " vertices mapped, " << unmapped << " unmapped, " << rim_missed
+                                 << " rim vertices within r missed; max error " << error);
+  // Measured (2026-12-23): 7735 mapped (7567 before the caps), 46 rim vertices missed, all of
+  // them counted as unmapped.
   CHECK(error < 1e-9);
   CHECK(missed == 0);
+  CHECK(rim_missed < 60);
+  CHECK(unmapped >= rim_missed);
 }
 
 TEST_CASE("on a cylinder the map is the unrolled plane's coordinates") {

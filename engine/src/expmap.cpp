@@ -116,6 +116,10 @@ struct Cell {
   // The circles' bulge term at the cell's inner and outer ends (s = 0, 1): uv's w w' less the
   // surface's, w the chord between the rays at equal rho and w' its derivative in rho (bulge()).
   std::array<double, 2> bulge{};
+  // The last cell of a sector that ends short of r (a boundary): how far beyond its outer edge,
+  // in units of its radial length, a boundary vertex may lie and still be mapped (the cap between
+  // the chord of the rays' ends and the boundary they met).
+  double reach = 0.0;
 };
 
 struct Sector {
@@ -132,7 +136,8 @@ bool in_box(const Vec3& p, const Vec3& lo, const Vec3& hi) {
 // The cells between rays a and b (b at the larger angle), into `sector`: the samples of equal
 // index on both, a triangle at the seed, then quads. `ua`, `ub` are the rays' unit directions in
 // uv.
-void make_sector(const std::vector<Sample>& a, const std::vector<Sample>& b, const Uv& ua, const Uv& ub, Sector& sector) {
+void make_sector(const std::vector<Sample>& a, const std::vector<Sample>& b, const Uv& ua, const Uv& ub, double radius,
+                 Sector& sector) {
   sector.cells.clear();
   sector.lo = Vec3{HUGE_VAL, HUGE_VAL, HUGE_VAL};
   sector.hi = Vec3{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
@@ -189,6 +194,21 @@ void make_sector(const std::vector<Sample>& a, const std::vector<Sample>& b, con
       cell.bulge = {uv_chord * uv_chord * inner - w0 * dw, uv_chord * uv_chord * outer - w1 * dw};
     }
   }
+  // A sector that ends short of r ends at a boundary: its last cell reaches out to the boundary's
+  // vertices beyond the chord of its rays' ends (at most that chord's length beyond it).
+  if (count >= 2 && std::min(a[count - 1].rho, b[count - 1].rho) < radius * (1.0 - 1e-6)) {
+    Cell& last = sector.cells.back();
+    const double length = 0.5 * (norm(last.corner[1] - last.corner[0]) + norm(last.corner[2] - last.corner[3]));
+    const double chord = norm(last.corner[2] - last.corner[1]);
+    if (length > 0.0) {
+      last.reach = chord / length;
+      const Vec3 grow{chord, chord, chord};
+      last.lo = last.lo - grow;
+      last.hi = last.hi + grow;
+      sector.lo = min(sector.lo, last.lo);
+      sector.hi = max(sector.hi, last.hi);
+    }
+  }
 }
 
 double cross2(const Uv& a, const Uv& b) { return a[0] * b[1] - a[1] * b[0]; }
@@ -221,11 +241,12 @@ enum class Located { outside, mapped, ambiguous };
 struct Location {
   Located state = Located::outside;
   Uv uv{};
+  bool cap = false;  // mapped in the cap beyond a cell that ends at the boundary
 };
 
 // Every cell within its tolerance of x (distance to the cell's two triangles); the nearest gives
 // the uv when all of them agree to within `agree` (a box of that side in uv) and none is folded.
-Location locate(const std::vector<Sector>& sectors, const Vec3& x, double agree) {
+Location locate(const std::vector<Sector>& sectors, const Vec3& x, bool boundary, double agree) {
   Location out;
   double best = HUGE_VAL;
   Uv lo{HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL};
@@ -234,16 +255,24 @@ Location locate(const std::vector<Sector>& sectors, const Vec3& x, double agree)
     for (const Cell& cell : sector.cells) {
       if (!in_box(x, cell.lo, cell.hi)) continue;
       const auto& c = cell.corner;
-      const double distance2 = std::min(closest_point_on_triangle(x, c[0], c[1], c[2]).distance2,
-                                        closest_point_on_triangle(x, c[0], c[2], c[3]).distance2);
+      double distance2 = std::min(closest_point_on_triangle(x, c[0], c[1], c[2]).distance2,
+                                  closest_point_on_triangle(x, c[0], c[2], c[3]).distance2);
+      const bool cap = boundary && cell.reach > 0.0 && !cell.folded;  // may lie beyond the cell, up to the boundary
+      if (cap && !(distance2 <= cell.tol * cell.tol)) {
+        const Vec3 plane_normal = cross(cell.axis_u, cell.axis_v);
+        const double height = dot(x - c[0], plane_normal);
+        distance2 = height * height;
+      }
       if (!(distance2 <= cell.tol * cell.tol)) continue;
       if (cell.folded) return {Located::ambiguous, {}};
       const std::optional<Uv> st = invert_bilinear(cell, x);
       // A vertex above the kink between two cells may project just outside both; allow 5% of
       // the cell (the gap is about the vertex's height times the kink angle), no more: beyond
-      // the rim of the disc there is no extrapolation.
+      // the rim of the disc there is no extrapolation, but for the boundary's vertices in the
+      // cap beyond a last cell that ends at the boundary.
       constexpr double margin = 0.05;
-      if (!st || std::min((*st)[0], (*st)[1]) < -margin || std::max((*st)[0], (*st)[1]) > 1.0 + margin) continue;
+      const double outer = 1.0 + (cap ? cell.reach : margin);
+      if (!st || std::min((*st)[0], (*st)[1]) < -margin || (*st)[1] > 1.0 + margin || (*st)[0] > outer) continue;
       const auto [s, t] = *st;
       const std::array<double, 4> w{(1 - s) * (1 - t), s * (1 - t), s * t, (1 - s) * t};
       Uv uv{};
@@ -263,7 +292,7 @@ Location locate(const std::vector<Sector>& sectors, const Vec3& x, double agree)
       }
       if (distance2 < best) {
         best = distance2;
-        out = {Located::mapped, uv};
+        out = {Located::mapped, uv, cap && (*st)[0] > 1.0 + margin};
       }
     }
   }
@@ -464,8 +493,12 @@ void map_seed(const Model& model, const Setup& setup, RayTracers& tracers, int n
         merged.push_back(a);
         const std::vector<Sample>& sa = samples[a];
         const std::vector<Sample>& sb = samples[b];
+        // The largest distance between the rays' samples at equal rho; beyond the shorter's end
+        // (a boundary), from its last sample: a ray that goes on past a boundary its neighbour
+        // met gets a ray between them, and the boundary is followed to within the spacing.
         double gap = 0.0;
-        for (std::size_t j = 0; j < std::min(sa.size(), sb.size()); ++j) gap = std::max(gap, norm(sa[j].curve - sb[j].curve));
+        for (std::size_t j = 0; j < std::max(sa.size(), sb.size()); ++j)
+          gap = std::max(gap, norm(sa[std::min(j, sa.size() - 1)].curve - sb[std::min(j, sb.size() - 1)].curve));
         if (!(gap > limit) || angles.size() >= kMaxRays) continue;
         const double end = i + 1 < order.size() ? angles[b] : angles[b] + 360.0;
         merged.push_back(std::uint32_t(angles.size()));
@@ -489,7 +522,8 @@ void map_seed(const Model& model, const Setup& setup, RayTracers& tracers, int n
       const double theta = angles[order[i]] * std::numbers::pi / 180.0;
       return Uv{std::cos(theta), std::sin(theta)};
     };
-    make_sector(samples[order[k]], samples[order[(k + 1) % n]], direction(k), direction((k + 1) % n), sectors[k]);
+    make_sector(samples[order[k]], samples[order[(k + 1) % n]], direction(k), direction((k + 1) % n), setup.trace.length,
+                sectors[k]);
   });
 
   const HalfedgeMesh& mesh = model.mesh();
@@ -503,13 +537,20 @@ void map_seed(const Model& model, const Setup& setup, RayTracers& tracers, int n
   const std::size_t m = scratch.candidates.size();
   scratch.located.resize(m);
   for_each(m, [&](std::size_t i) {
-    scratch.located[i] = locate(sectors, mesh.position(Vertex{scratch.candidates[i]}), setup.delta);
+    const Vertex v{scratch.candidates[i]};
+    scratch.located[i] = locate(sectors, mesh.position(v), mesh.is_boundary(v), setup.delta);
   });
   const double certain = 0.9 * setup.trace.length;
   for (std::size_t i = 0; i < m; ++i) {
     const std::uint32_t v = scratch.candidates[i];
     const Location& at = scratch.located[i];
-    if (at.state == Located::mapped) {
+    // A boundary vertex mapped in a cap must be inside the disc and no closer in uv than in space
+    // (the geodesic is never shorter than the straight line): otherwise the extrapolation is not
+    // to be trusted and the vertex is left out.
+    const double rho = std::hypot(at.uv[0], at.uv[1]);
+    const bool trusted = !at.cap || (rho <= setup.trace.length &&
+                                     norm(mesh.position(Vertex{v}) - x0) <= rho + 0.01 * model.mean_edge_length());
+    if (at.state == Located::mapped && trusted) {
       out.vertex.push_back(v);
       out.uv.push_back(at.uv);
       continue;
