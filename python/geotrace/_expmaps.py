@@ -36,8 +36,11 @@ class ExpMaps:
                                direction u e_u + v e_v at the seed
     unmapped int64 (S,)        vertices certainly within the radius that got no uv (rays crossing,
                                a boundary in the way)
+    ray_count int64 (S,)       rays traced from the seed (the automatic count bisects where
+                               neighbouring rays spread apart)
 
-    and radius, rays (per seed), method, seeds (each as a seed string). len() is S; maps[i] is
+    and radius, rays (the count asked for, or the automatic count before bisection), method,
+    seeds (each as a seed string). len() is S; maps[i] is
     (vertex ids, uv) of seed i; coo() the (row, col, u, v) arrays of a sparse matrix.
     """
 
@@ -47,6 +50,7 @@ class ExpMaps:
         self.uv = arrays["uv"]
         self.frame = arrays["frame"]
         self.unmapped = arrays["unmapped"]
+        self.ray_count = arrays["ray_count"]
         self.radius = arrays["radius"]
         self.rays = arrays["rays"]
         self.method = arrays["method"]

@@ -1,6 +1,7 @@
 #include "convert.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <optional>
 
@@ -187,6 +188,10 @@ Starts face_starts(const Model& model, const py::tuple& pair) {
       throw InputError(name + ": " + e.what());
     }
     out.names.push_back(name);
+    char text[160];
+    std::snprintf(text, sizeof text, "f:%lld:%.17g,%.17g,%.17g", static_cast<long long>(faces[i]), rows[i].x, rows[i].y,
+                  rows[i].z);
+    out.texts.emplace_back(text);
   }
   return out;
 }
@@ -199,6 +204,7 @@ Starts starts(const Model& model, const py::handle& object) {
   for (const Seed& s : seeds(object)) {
     out.points.push_back(resolve_seed(model, s));
     out.names.push_back("seed '" + s.text + "'");
+    out.texts.push_back(s.text);
   }
   return out;
 }

@@ -56,7 +56,8 @@ std::uint32_t face_id(const Model& model, std::int64_t f, const char* name);
 // and ends in, each a face_point() (named "seeds[i]"). Its errors name the index.
 struct Starts {
   std::vector<SurfacePoint> points;
-  std::vector<std::string> names;
+  std::vector<std::string> names;  // for messages: "seed 'v:3'", "seeds[2]"
+  std::vector<std::string> texts;  // as seed strings: "v:3", "f:F:B0,B1,B2" for the face form
   std::size_t size() const noexcept { return points.size(); }
 };
 Starts starts(const Model& model, const py::handle& object);

@@ -220,12 +220,13 @@ py::dict expmaps(const ModelPtr& model, const py::handle& seed_arg, double radiu
   ExpMapOptions options{.radius = radius, .directions = ray_count(n_directions), .method = method_argument(method),
                         .trace = trace_options(step, tolerance, false, "normal"), .threads = threads};
   if (options.directions == 0) options.directions = auto_directions(*model, radius);
-  std::vector<std::int64_t> offsets{0}, unmapped;
+  std::vector<std::int64_t> offsets{0}, unmapped, ray_count;
   std::vector<std::uint32_t> vertex;
   std::vector<double> uv, frame;
   const std::size_t count = starts.size();
   offsets.reserve(count + 1);
   unmapped.reserve(count);
+  ray_count.reserve(count);
   frame.reserve(9 * count);
   const std::span<const SurfacePoint> all(starts.points);
   const auto add = [&](const SeedExpMap& map) {
@@ -234,6 +235,7 @@ py::dict expmaps(const ModelPtr& model, const py::handle& seed_arg, double radiu
     for (const Vec3& e : {map.frame.u, map.frame.v, map.frame.normal}) frame.insert(frame.end(), {e.x, e.y, e.z});
     offsets.push_back(std::int64_t(vertex.size()));
     unmapped.push_back(std::int64_t(map.unmapped));
+    ray_count.push_back(map.directions);
   };
   if (count == 0) {
     py::gil_scoped_release free;
@@ -258,10 +260,11 @@ py::dict expmaps(const ModelPtr& model, const py::handle& seed_arg, double radiu
   d["uv"] = array(uv, {py::ssize_t(vertex.size()), 2});
   d["frame"] = array(frame, {py::ssize_t(count), 3, 3});
   d["unmapped"] = array(unmapped, {py::ssize_t(count)});
+  d["ray_count"] = array(ray_count, {py::ssize_t(count)});
   d["rays"] = options.directions;
   d["radius"] = radius;
   d["method"] = to_string(options.method);
-  d["seeds"] = py::cast(starts.names);
+  d["seeds"] = py::cast(starts.texts);
   return d;
 }
 
