@@ -8,6 +8,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -241,12 +243,19 @@ py::dict expmaps(const ModelPtr& model, const py::handle& seed_arg, double radiu
     py::gil_scoped_release free;
     compute_expmaps(*model, all, options, add);  // checks the options all the same
   }
-  for (std::size_t first = 0, slab = 64; first < count; first += slab, slab = std::min<std::size_t>(2 * slab, 4096)) {
+  // Slabs of about 0.2 s each (at most doubling from one to the next), so that Ctrl-C is felt soon.
+  for (std::size_t first = 0, slab = 1; first < count;) {
+    const std::size_t n = std::min(slab, count - first);
+    const auto start = std::chrono::steady_clock::now();
     {
       py::gil_scoped_release free;
-      compute_expmaps(*model, all.subspan(first, std::min(slab, count - first)), options, add);
+      compute_expmaps(*model, all.subspan(first, n), options, add);
     }
     if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+    first += n;
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double wanted = seconds > 0.0 ? double(n) * 0.2 / seconds : double(2 * n);
+    slab = std::clamp<std::size_t>(std::size_t(std::min(wanted, double(2 * n))), 1, 4096);
   }
   const auto array = [](auto& values, std::vector<py::ssize_t> shape) {
     using T = typename std::decay_t<decltype(values)>::value_type;

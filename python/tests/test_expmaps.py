@@ -149,7 +149,7 @@ def test_ctrl_c_stops_a_long_batch_of_maps():
         t = time.monotonic()
         try:
             for _ in range(1000):
-                m.expmaps(list(range(829)), radius=50 * m.mean_edge_length, threads=1)
+                m.expmaps(list(range(829)), radius=20 * m.mean_edge_length, threads=1)
             print("finished", flush=True)
         except KeyboardInterrupt:
             print("interrupted %.2f" % (time.monotonic() - t), flush=True)
@@ -161,4 +161,5 @@ def test_ctrl_c_stops_a_long_batch_of_maps():
     p.send_signal(signal.SIGINT)
     out, _ = p.communicate(timeout=120)
     assert out.startswith("interrupted"), out
-    assert float(out.split()[1]) < 20
+    # stopped within a slab (~0.2 s of work) of the signal
+    assert float(out.split()[1]) < 10
