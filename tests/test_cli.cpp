@@ -535,3 +535,52 @@ TEST_CASE("the library's defaults trace the program's paths: TraceOptions{} and 
   CHECK(points == slurp_file(dir + "/cli.csv"));
   CHECK(summary == slurp_file(dir + "/cli_summary.csv"));
 }
+
+TEST_CASE("geotrace expmap maps many seeds into an npy folder or a csv, the same bytes on any thread count") {
+  const std::string mesh = write_obj(make_icosphere(3), "ico.obj");
+  const std::string dir = test::temp_dir();
+  const std::string seeds = test::write_temp("seeds.txt", "# two seeds\nv:3\nf:7:0.2,0.3,0.5\n");
+  const std::string common = "expmap " + mesh + " --normals file --seeds " + seeds + " --seed v:100 --random-seeds 20 --radius 4h";
+  for (const std::string threads : {"1", "2", "3"}) {
+    const test::CommandResult r = run_geotrace(common + " --threads " + threads + " --out " + dir + "/maps" + threads);
+    REQUIRE(r.exit_code == 0);
+    INFO(r.err);
+    CHECK(r.err.rfind("geotrace expmap: 23 seeds, ", 0) == 0);
+    REQUIRE(run_geotrace(common + " --threads " + threads + " --quiet --out " + dir + "/maps" + threads + ".csv").exit_code == 0);
+  }
+  for (const char* file : {"offsets.npy", "vertex.npy", "uv.npy", "frame.npy", "unmapped.npy", "ray_count.npy", "meta.json"}) {
+    const std::string one = slurp_file(dir + "/maps1/" + file);
+    CHECK(!one.empty());
+    CHECK(one == slurp_file(dir + "/maps2/" + file));
+    CHECK(one == slurp_file(dir + "/maps3/" + file));
+  }
+  const std::string csv = slurp_file(dir + "/maps1.csv");
+  CHECK(csv.rfind("seed,vertex,u,v\n", 0) == 0);
+  CHECK(csv == slurp_file(dir + "/maps2.csv"));
+  CHECK(csv == slurp_file(dir + "/maps3.csv"));
+  // The folder is replaced by a later run (it is ours), and --all-vertices maps every vertex.
+  REQUIRE(run_geotrace("expmap " + mesh + " --all-vertices --radius 2h --quiet --out " + dir + "/maps1").exit_code == 0);
+  CHECK(slurp_file(dir + "/maps1/meta.json").find("\"seed_count\": 642") != std::string::npos);
+}
+
+TEST_CASE("geotrace expmap refuses bad input in one line and writes nothing") {
+  const std::string mesh = write_obj(make_icosphere(2), "ico.obj");
+  const std::string dir = test::temp_dir();
+  check_error("expmap " + mesh + " --seed v:0 --radius -1h --out " + dir + "/a", 1, "--radius");
+  check_error("expmap " + mesh + " --seed v:0 --seed v:99999 --radius 1 --out " + dir + "/a", 1, "out of range");
+  check_error("expmap " + mesh + " --radius 1 --out " + dir + "/a", 1, "give seeds with --seed, --seeds, --random-seeds or --all-vertices");
+  check_error("expmap " + mesh + " --random-seeds 100000 --radius 1 --out " + dir + "/a", 1, "--random-seeds");
+  check_error("expmap " + mesh + " --seed v:0 --seed v:1 --radius 1 --out " + dir + "/a.obj", 1, "--format obj writes one seed's map");
+  const std::string bad_seeds = test::write_temp("bad_seeds.txt", "v:0\nv:zero\n");
+  check_error("expmap " + mesh + " --seeds " + bad_seeds + " --radius 1 --out " + dir + "/a", 1, "line 2");
+  check_error("expmap " + mesh + " --seed v:0 --radius 1 --directions auto3 --out " + dir + "/a", 2, "--directions");
+  CHECK(!std::filesystem::exists(dir + "/a"));
+  CHECK(!std::filesystem::exists(dir + "/a.obj"));
+  // A folder that is not a previous output of ours is left alone.
+  const std::string theirs = dir + "/theirs";
+  std::filesystem::create_directories(theirs);
+  { std::ofstream(theirs + "/notes.txt") << "keep me"; }
+  check_error("expmap " + mesh + " --seed v:0 --radius 1 --out " + theirs, 1, theirs);
+  CHECK(slurp_file(theirs + "/notes.txt") == "keep me");
+  CHECK(!std::filesystem::exists(theirs + "/meta.json"));
+}

@@ -3,12 +3,13 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/info.h>
 #include <tbb/parallel_pipeline.h>
-#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <memory>
 #include <mutex>
 #include <vector>
+
+#include "arena.h"
 
 namespace geotrace {
 
@@ -114,8 +115,7 @@ void run_pipeline(const Model& model, const std::function<JobRange()>& next,
     pool.give_back(c);
   };
   using tbb::filter_mode, tbb::make_filter;
-  tbb::task_arena arena(threads);
-  arena.execute([&] {
+  run_on_threads(threads, [&] {
     tbb::parallel_pipeline(live_chunks, make_filter<void, Chunk*>(filter_mode::serial_in_order, hand_out) &
                                             make_filter<Chunk*, Chunk*>(filter_mode::parallel, trace_chunk) &
                                             make_filter<Chunk*, Chunk*>(filter_mode::serial_in_order, number_points) &

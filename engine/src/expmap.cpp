@@ -4,7 +4,6 @@
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_pipeline.h>
-#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
@@ -16,6 +15,7 @@
 
 #include "geotrace/accel/closest_point.h"
 #include "geotrace/mesh/errors.h"
+#include "arena.h"
 
 namespace geotrace {
 namespace {
@@ -590,8 +590,8 @@ ExpMap compute_expmap(const Model& model, const SurfacePoint& seed, const ExpMap
   Scratch scratch(model.mesh().vertex_count());
   SeedExpMap sparse;
   RayTracers tracers(model, options.method, setup.trace);
-  tbb::task_arena arena(thread_count(options));
-  arena.execute([&] { map_seed(model, setup, tracers, n, options.directions == 0, seed, true, scratch, sparse, &map.rays); });
+  run_on_threads(thread_count(options),
+                 [&] { map_seed(model, setup, tracers, n, options.directions == 0, seed, true, scratch, sparse, &map.rays); });
   map.frame = sparse.frame;
   map.uv.resize(model.mesh().vertex_count());
   for (std::size_t i = 0; i < sparse.vertex.size(); ++i) map.uv[sparse.vertex[i]] = sparse.uv[i];
@@ -647,8 +647,7 @@ void compute_expmaps(const Model& model, std::span<const SurfacePoint> seeds, co
     free.push_back(map);
   };
   using tbb::filter_mode, tbb::make_filter;
-  tbb::task_arena arena(threads);
-  arena.execute([&] {
+  run_on_threads(threads, [&] {
     tbb::parallel_pipeline(std::size_t(threads) * 4,
                            make_filter<void, SeedExpMap*>(filter_mode::serial_in_order, hand_out) &
                                make_filter<SeedExpMap*, SeedExpMap*>(filter_mode::parallel, map_one) &
