@@ -61,6 +61,12 @@ set_tests_properties(bench_robust_quick PROPERTIES LABELS robust TIMEOUT 900 SKI
 add_test(NAME bench_batch_output_smoke COMMAND bench_batch --output ${CMAKE_CURRENT_BINARY_DIR}/output_smoke.json --quick)
 set_tests_properties(bench_batch_output_smoke PROPERTIES LABELS bench TIMEOUT 300)
 
+# bench_expmap's smoke run: every part on small meshes (a few seconds); checks only that it runs
+# and writes its JSON. The full run is `build/bench_expmap --geotrace build/geotrace`.
+add_test(NAME bench_expmap_smoke
+         COMMAND bench_expmap --quick --geotrace $<TARGET_FILE:geotrace> --out ${CMAKE_CURRENT_BINARY_DIR}/expmap_smoke.json)
+set_tests_properties(bench_expmap_smoke PROPERTIES LABELS bench TIMEOUT 300)
+
 # bench_paper's smoke run: --quick writes every result file as valid JSON with the keys the
 # summary reads and finite numbers, and bench/summarize.py turns them into Markdown and plot
 # tables (bench/smoke_test.py). The full benchmark is bench/run; its numbers are never checked.

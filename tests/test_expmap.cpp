@@ -463,8 +463,8 @@ TEST_CASE("on a flat disc every seed's batch map is the plane's coordinates in i
   });
   MESSAGE("40 seeds, r 0.6: " << mapped << " vertices mapped, " << unmapped << " unmapped, " << rim_missed
                                  << " rim vertices within r missed; max error " << error);
-  // Measured (2026-12-23): 7735 mapped (7567 before the caps), 46 rim vertices missed, all of
-  // them counted as unmapped.
+  // Measured (2026-12-23): 7741 mapped (7567 before the caps and open sides), 40 rim vertices
+  // missed, all of them counted as unmapped.
   CHECK(error < 1e-9);
   CHECK(missed == 0);
   CHECK(rim_missed < 60);

@@ -125,6 +125,10 @@ struct Cell {
 struct Sector {
   std::vector<Cell> cells;
   Vec3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  // The neighbouring sector on ray a's (b's) side is empty: its other ray has no length (it left
+  // the surface at once, from a seed on the boundary), so the wedge beside this sector up to the
+  // boundary is covered by nothing else.
+  bool open_a = false, open_b = false;
 };
 
 Vec3 min(const Vec3& a, const Vec3& b) { return {std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)}; }
@@ -257,7 +261,10 @@ Location locate(const std::vector<Sector>& sectors, const Vec3& x, bool boundary
       const auto& c = cell.corner;
       double distance2 = std::min(closest_point_on_triangle(x, c[0], c[1], c[2]).distance2,
                                   closest_point_on_triangle(x, c[0], c[2], c[3]).distance2);
-      const bool cap = boundary && cell.reach > 0.0 && !cell.folded;  // may lie beyond the cell, up to the boundary
+      // A boundary vertex may lie beyond the cell, up to the boundary: past a last cell that ends
+      // at the boundary (reach), or beside a sector whose neighbour is empty (open sides).
+      const bool open = sector.open_a || sector.open_b;
+      const bool cap = boundary && (cell.reach > 0.0 || open) && !cell.folded;
       if (cap && !(distance2 <= cell.tol * cell.tol)) {
         const Vec3 plane_normal = cross(cell.axis_u, cell.axis_v);
         const double height = dot(x - c[0], plane_normal);
@@ -271,8 +278,9 @@ Location locate(const std::vector<Sector>& sectors, const Vec3& x, bool boundary
       // the rim of the disc there is no extrapolation, but for the boundary's vertices in the
       // cap beyond a last cell that ends at the boundary.
       constexpr double margin = 0.05;
-      const double outer = 1.0 + (cap ? cell.reach : margin);
-      if (!st || std::min((*st)[0], (*st)[1]) < -margin || (*st)[1] > 1.0 + margin || (*st)[0] > outer) continue;
+      const double outer = 1.0 + (cap ? std::max(cell.reach, margin) : margin);
+      const double side_a = cap && sector.open_a ? -1.0 : -margin, side_b = cap && sector.open_b ? 2.0 : 1.0 + margin;
+      if (!st || (*st)[0] < -margin || (*st)[0] > outer || (*st)[1] < side_a || (*st)[1] > side_b) continue;
       const auto [s, t] = *st;
       const std::array<double, 4> w{(1 - s) * (1 - t), s * (1 - t), s * t, (1 - s) * t};
       Uv uv{};
@@ -292,7 +300,7 @@ Location locate(const std::vector<Sector>& sectors, const Vec3& x, bool boundary
       }
       if (distance2 < best) {
         best = distance2;
-        out = {Located::mapped, uv, cap && (*st)[0] > 1.0 + margin};
+        out = {Located::mapped, uv, cap && ((*st)[0] > 1.0 + margin || (*st)[1] < -margin || (*st)[1] > 1.0 + margin)};
       }
     }
   }
@@ -470,7 +478,9 @@ void map_seed(const Model& model, const Setup& setup, RayTracers& tracers, int n
     if (rays) traced.resize(count);
     for_each(count - first, [&](std::size_t i) {
       const std::size_t k = first + i;
-      GeodesicPath ray = tracers.local().trace(seed, direction_at_angle(model, seed, angles[k]));
+      // direction_at_angle(seed, angles[k]), from the frame computed once per seed.
+      const double theta = angles[k] * std::numbers::pi / 180.0;
+      GeodesicPath ray = tracers.local().trace(seed, std::cos(theta) * out.frame.u + std::sin(theta) * out.frame.v);
       sample_ray(model, ray, setup.delta, out.frame.normal, samples[k]);
       if (rays) traced[k] = std::move(ray);
     });
@@ -525,6 +535,23 @@ void map_seed(const Model& model, const Setup& setup, RayTracers& tracers, int n
     make_sector(samples[order[k]], samples[order[(k + 1) % n]], direction(k), direction((k + 1) % n), setup.trace.length,
                 sectors[k]);
   });
+
+  // Open sides: a sector beside an empty one reaches out by its own width on that side.
+  for (std::size_t k = 0; k < n; ++k) {
+    Sector& sector = sectors[k];
+    if (sector.cells.empty()) continue;
+    sector.open_a = sectors[(k + n - 1) % n].cells.empty();
+    sector.open_b = sectors[(k + 1) % n].cells.empty();
+    if (!sector.open_a && !sector.open_b) continue;
+    for (Cell& cell : sector.cells) {
+      const double width = std::max(norm(cell.corner[1] - cell.corner[2]), norm(cell.corner[0] - cell.corner[3]));
+      const Vec3 grow{width, width, width};
+      cell.lo = cell.lo - grow;
+      cell.hi = cell.hi + grow;
+      sector.lo = min(sector.lo, cell.lo);
+      sector.hi = max(sector.hi, cell.hi);
+    }
+  }
 
   const HalfedgeMesh& mesh = model.mesh();
   const Vec3 x0 = mesh.position(seed);
