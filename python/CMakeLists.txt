@@ -4,8 +4,13 @@
 # imports it from the build tree; `cmake --install` puts the package into
 # <prefix>/${GEOTRACE_PYTHON_INSTALL_DIR}.
 set(package_dir ${PROJECT_BINARY_DIR}/python/geotrace)
-pybind11_add_module(geotrace_python MODULE src/module.cpp src/convert.cpp src/paths.cpp)
-set_target_properties(geotrace_python PROPERTIES OUTPUT_NAME _geotrace LIBRARY_OUTPUT_DIRECTORY ${package_dir})
+# NO_EXTRAS: no link-time optimisation, which pybind11 turns on by default. With it the module's
+# exponential maps differed from the program's in the last bits (up to 1.2e-15 in uv, measured
+# 2026-12-23) while its traces agreed; without it every result is the program's, bit for bit
+# (tests/test_against_cli.py). Hidden visibility, which NO_EXTRAS also drops, is set again.
+pybind11_add_module(geotrace_python MODULE NO_EXTRAS src/module.cpp src/convert.cpp src/paths.cpp)
+set_target_properties(geotrace_python PROPERTIES OUTPUT_NAME _geotrace LIBRARY_OUTPUT_DIRECTORY ${package_dir}
+                                                 CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_link_libraries(geotrace_python PRIVATE geotrace_engine geotrace_formats geotrace_warnings)
 
 set(package_files __init__.py _expmaps.py _model.py _paths.py _tracer.py)

@@ -120,6 +120,13 @@ struct Cell {
   // in units of its radial length, a boundary vertex may lie and still be mapped (the cap between
   // the chord of the rays' ends and the boundary they met).
   double reach = 0.0;
+  // The last triangle of a fan past a shorter ray's end (make_sector), when the longer ray ends at
+  // a boundary too: its side t < 0 (-1) or t > 1 (+1) faces the boundary, and a boundary vertex may
+  // lie up to a cell's width beyond it.
+  int side = 0;
+  // A triangle of that fan: it may reach across a hole the shorter ray met, so only the boundary's
+  // own vertices are located in it, with the caps' checks.
+  bool tail = false;
 };
 
 struct Sector {
@@ -146,18 +153,15 @@ void make_sector(const std::vector<Sample>& a, const std::vector<Sample>& b, con
   sector.lo = Vec3{HUGE_VAL, HUGE_VAL, HUGE_VAL};
   sector.hi = Vec3{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
   bool folded = false;
-  const double uv_chord = std::hypot(ua[0] - ub[0], ua[1] - ub[1]);  // between the rays at rho = 1
-  const std::size_t count = std::min(a.size(), b.size());
-  for (std::size_t j = 0; j + 1 < count; ++j) {
-    const std::array<const Sample*, 4> quad{&a[j], &a[j + 1], &b[j + 1], &b[j]};
-    const std::size_t n = j == 0 ? 3 : 4;  // the first cell is a triangle
+  // A cell of corners `quad` (counter-clockwise; n = 3 when corners 3 and 0 coincide), corner i
+  // on the ray of direction dir[i].
+  const auto add_cell = [&](const std::array<const Sample*, 4>& quad, const std::array<const Uv*, 4>& dir, std::size_t n) -> Cell& {
     Cell& cell = sector.cells.emplace_back();
     Vec3 normal;
     double offset = 0.0, bend = 0.0, diameter = 0.0;
     for (std::size_t i = 0; i < 4; ++i) {
       cell.corner[i] = quad[i]->flat;
-      const Uv& direction = i < 2 ? ua : ub;
-      cell.uv[i] = {quad[i]->rho * direction[0], quad[i]->rho * direction[1]};
+      cell.uv[i] = {quad[i]->rho * (*dir[i])[0], quad[i]->rho * (*dir[i])[1]};
       normal += quad[i]->normal;
       offset = std::max(offset, norm(quad[i]->flat - quad[i]->lifted));
       for (std::size_t k = i + 1; k < 4; ++k) {
@@ -186,6 +190,12 @@ void make_sector(const std::vector<Sample>& a, const std::vector<Sample>& b, con
     cell.hi = max(max(c[0], c[1]), max(c[2], c[3])) + grow;
     sector.lo = min(sector.lo, cell.lo);
     sector.hi = max(sector.hi, cell.hi);
+    return cell;
+  };
+  const double uv_chord = std::hypot(ua[0] - ub[0], ua[1] - ub[1]);  // between the rays at rho = 1
+  const std::size_t count = std::min(a.size(), b.size());
+  for (std::size_t j = 0; j + 1 < count; ++j) {
+    Cell& cell = add_cell({&a[j], &a[j + 1], &b[j + 1], &b[j]}, {&ua, &ua, &ub, &ub}, j == 0 ? 3 : 4);  // a triangle at the seed
     // The bulge: chords w between the rays' curve points and their uv counterparts, at both ends.
     const double inner = 0.5 * (a[j].rho + b[j].rho), outer = 0.5 * (a[j + 1].rho + b[j + 1].rho);
     const double w0 = norm(a[j].curve - b[j].curve), w1 = norm(a[j + 1].curve - b[j + 1].curve);
@@ -198,9 +208,10 @@ void make_sector(const std::vector<Sample>& a, const std::vector<Sample>& b, con
       cell.bulge = {uv_chord * uv_chord * inner - w0 * dw, uv_chord * uv_chord * outer - w1 * dw};
     }
   }
+  if (count < 2) return;
   // A sector that ends short of r ends at a boundary: its last cell reaches out to the boundary's
   // vertices beyond the chord of its rays' ends (at most that chord's length beyond it).
-  if (count >= 2 && std::min(a[count - 1].rho, b[count - 1].rho) < radius * (1.0 - 1e-6)) {
+  if (std::min(a[count - 1].rho, b[count - 1].rho) < radius * (1.0 - 1e-6)) {
     Cell& last = sector.cells.back();
     const double length = 0.5 * (norm(last.corner[1] - last.corner[0]) + norm(last.corner[2] - last.corner[3]));
     const double chord = norm(last.corner[2] - last.corner[1]);
@@ -212,6 +223,22 @@ void make_sector(const std::vector<Sample>& a, const std::vector<Sample>& b, con
       sector.lo = min(sector.lo, last.lo);
       sector.hi = max(sector.hi, last.hi);
     }
+  }
+  // Where one ray ended at a boundary and the other goes on, a fan of triangles from the shorter
+  // one's end to the longer one's further samples covers the sliver between them, each with the
+  // seed triangle's layout (corners 3 and 0 the same point): for a shorter, (a_e, b_j+1, b_j);
+  // for b shorter, (b_e, a_j, a_j+1). The last one, when the longer ray ends at a boundary too,
+  // reaches out across the chord to its end for the boundary's vertices (side).
+  const bool a_short = a.size() < b.size();
+  const std::vector<Sample>& longer = a_short ? b : a;
+  const Sample& end = a_short ? a.back() : b.back();
+  const Uv& u_end = a_short ? ua : ub;
+  const Uv& u_long = a_short ? ub : ua;
+  for (std::size_t j = count - 1; j + 1 < longer.size(); ++j) {
+    Cell& cell = a_short ? add_cell({&end, &longer[j + 1], &longer[j], &end}, {&u_end, &u_long, &u_long, &u_end}, 3)
+                         : add_cell({&end, &longer[j], &longer[j + 1], &end}, {&u_end, &u_long, &u_long, &u_end}, 3);
+    cell.tail = true;
+    if (j + 2 == longer.size() && longer.back().rho < radius * (1.0 - 1e-6)) cell.side = a_short ? -1 : 1;
   }
 }
 
@@ -251,27 +278,34 @@ struct Location {
 // Every cell within its tolerance of x (distance to the cell's two triangles); the nearest gives
 // the uv when all of them agree to within `agree` (a box of that side in uv) and none is folded.
 Location locate(const std::vector<Sector>& sectors, const Vec3& x, bool boundary, double agree) {
-  Location out;
-  double best = HUGE_VAL;
-  Uv lo{HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL};
+  // Hits inside cells, and hits beyond them in the caps and fans of the boundary: the latter count
+  // only where the former found nothing, so an extrapolation never vetoes (or replaces) a hit.
+  struct Hits {
+    Location out;
+    double best = HUGE_VAL;
+    Uv lo{HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL};
+  } inside, beyond;
   for (const Sector& sector : sectors) {
     if (!in_box(x, sector.lo, sector.hi)) continue;
     for (const Cell& cell : sector.cells) {
-      if (!in_box(x, cell.lo, cell.hi)) continue;
+      if ((cell.tail && !boundary) || !in_box(x, cell.lo, cell.hi)) continue;
       const auto& c = cell.corner;
       double distance2 = std::min(closest_point_on_triangle(x, c[0], c[1], c[2]).distance2,
                                   closest_point_on_triangle(x, c[0], c[2], c[3]).distance2);
       // A boundary vertex may lie beyond the cell, up to the boundary: past a last cell that ends
       // at the boundary (reach), or beside a sector whose neighbour is empty (open sides).
       const bool open = sector.open_a || sector.open_b;
-      const bool cap = boundary && (cell.reach > 0.0 || open) && !cell.folded;
+      const bool cap = boundary && (cell.reach > 0.0 || cell.side != 0 || cell.tail || open) && !cell.folded;
       if (cap && !(distance2 <= cell.tol * cell.tol)) {
         const Vec3 plane_normal = cross(cell.axis_u, cell.axis_v);
         const double height = dot(x - c[0], plane_normal);
         distance2 = height * height;
       }
       if (!(distance2 <= cell.tol * cell.tol)) continue;
-      if (cell.folded) return {Located::ambiguous, {}};
+      if (cell.folded) {
+        if (cell.tail) continue;  // a fan's triangle turned over is no evidence of crossing rays
+        return {Located::ambiguous, {}};
+      }
       const std::optional<Uv> st = invert_bilinear(cell, x);
       // A vertex above the kink between two cells may project just outside both; allow 5% of
       // the cell (the gap is about the vertex's height times the kink angle), no more: beyond
@@ -279,7 +313,8 @@ Location locate(const std::vector<Sector>& sectors, const Vec3& x, bool boundary
       // cap beyond a last cell that ends at the boundary.
       constexpr double margin = 0.05;
       const double outer = 1.0 + (cap ? std::max(cell.reach, margin) : margin);
-      const double side_a = cap && sector.open_a ? -1.0 : -margin, side_b = cap && sector.open_b ? 2.0 : 1.0 + margin;
+      const double side_a = cap && (sector.open_a || cell.side < 0) ? -1.0 : -margin;
+      const double side_b = cap && (sector.open_b || cell.side > 0) ? 2.0 : 1.0 + margin;
       if (!st || (*st)[0] < -margin || (*st)[0] > outer || (*st)[1] < side_a || (*st)[1] > side_b) continue;
       const auto [s, t] = *st;
       const std::array<double, 4> w{(1 - s) * (1 - t), s * (1 - t), s * t, (1 - s) * t};
@@ -294,18 +329,23 @@ Location locate(const std::vector<Sector>& sectors, const Vec3& x, bool boundary
         const double push = 0.5 * t * (1.0 - t) * ((1.0 - s) * cell.bulge[0] + s * cell.bulge[1]) / radius;
         uv = {uv[0] * (1.0 + push), uv[1] * (1.0 + push)};
       }
+      const bool extrapolated =
+          cell.tail || (cap && ((*st)[0] > 1.0 + margin || (*st)[1] < -margin || (*st)[1] > 1.0 + margin));
+      Hits& hits = extrapolated ? beyond : inside;
       for (int d = 0; d < 2; ++d) {
-        lo[d] = std::min(lo[d], uv[d]);
-        hi[d] = std::max(hi[d], uv[d]);
+        hits.lo[d] = std::min(hits.lo[d], uv[d]);
+        hits.hi[d] = std::max(hits.hi[d], uv[d]);
       }
-      if (distance2 < best) {
-        best = distance2;
-        out = {Located::mapped, uv, cap && ((*st)[0] > 1.0 + margin || (*st)[1] < -margin || (*st)[1] > 1.0 + margin)};
+      if (distance2 < hits.best) {
+        hits.best = distance2;
+        hits.out = {Located::mapped, uv, extrapolated};
       }
     }
   }
-  if (out.state == Located::mapped && (hi[0] - lo[0] > agree || hi[1] - lo[1] > agree)) return {Located::ambiguous, {}};
-  return out;
+  const Hits& hits = inside.out.state == Located::mapped ? inside : beyond;
+  if (hits.out.state == Located::mapped && (hits.hi[0] - hits.lo[0] > agree || hits.hi[1] - hits.lo[1] > agree))
+    return {Located::ambiguous, {}};
+  return hits.out;
 }
 
 // What one thread reuses from seed to seed: marks of the vertices looked at (by epoch, so that

@@ -221,7 +221,8 @@ py::dict expmaps(const ModelPtr& model, const py::handle& seed_arg, double radiu
   const Starts starts = python::starts(*model, seed_arg);
   ExpMapOptions options{.radius = radius, .directions = ray_count(n_directions), .method = method_argument(method),
                         .trace = trace_options(step, tolerance, false, "normal"), .threads = threads};
-  if (options.directions == 0) options.directions = auto_directions(*model, radius);
+  // What meta.json calls "rays": the count asked for, or the automatic count before bisection.
+  const int rays = options.directions != 0 ? options.directions : auto_directions(*model, radius);
   std::vector<std::int64_t> offsets{0}, unmapped, ray_count;
   std::vector<std::uint32_t> vertex;
   std::vector<double> uv, frame;
@@ -270,7 +271,7 @@ py::dict expmaps(const ModelPtr& model, const py::handle& seed_arg, double radiu
   d["frame"] = array(frame, {py::ssize_t(count), 3, 3});
   d["unmapped"] = array(unmapped, {py::ssize_t(count)});
   d["ray_count"] = array(ray_count, {py::ssize_t(count)});
-  d["rays"] = options.directions;
+  d["rays"] = rays;
   d["radius"] = radius;
   d["method"] = to_string(options.method);
   d["seeds"] = py::cast(starts.texts);

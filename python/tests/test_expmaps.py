@@ -163,3 +163,17 @@ def test_ctrl_c_stops_a_long_batch_of_maps():
     assert out.startswith("interrupted"), out
     # stopped within a slab (~0.2 s of work) of the signal
     assert float(out.split()[1]) < 10
+
+
+def test_the_automatic_ray_count_is_the_programs_on_a_mesh_that_needs_more_rays(tmp_path, binary):
+    # Spot with fitted normals: rays spread around its ears and horns, and the automatic count
+    # bisects there, in Python as in the program.
+    out = tmp_path / "spot"
+    run_cli(binary, "expmap", SPOT, "--random-seeds", "12", "--radius", "5h", "--quiet", "--out", out)
+    meta = json.loads((out / "meta.json").read_text())
+    m = geotrace.Model.load(str(SPOT))
+    py = m.expmaps(meta["seeds"], radius=5 * m.mean_edge_length)
+    assert py.rays == meta["rays"]
+    assert np.array_equal(np.load(out / "ray_count.npy"), py.ray_count)
+    assert py.ray_count.max() > py.rays  # some seeds got more rays than the start
+    assert np.array_equal(np.load(out / "uv.npy"), py.uv)
