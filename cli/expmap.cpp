@@ -66,8 +66,8 @@ class ExpmapCommand : public Command {
     expmap->add_option("--method", method_, "png1 or straightest")->capture_default_str()->check(is_name_of<Method>());
     expmap->add_option("--threads", threads_, "Threads (default: all cores)")->check(CLI::Range(1, 65536));
     expmap->add_option("--format", format_,
-                       "obj (one seed: the mesh with vt = polar coordinates), npy (a folder: offsets, vertex, uv, "
-                       "frame, unmapped, meta.json) or csv (seed,vertex,u,v); default: from --out's extension (.obj, "
+                       "obj (one seed: the mesh with vt = polar coordinates), npy (a folder: offsets, vertex, uv, frame, "
+                       "unmapped, ray_count, meta.json) or csv (seed,vertex,u,v); default: from --out's extension (.obj, "
                        ".csv), else npy")
         ->check(CLI::IsMember({"obj", "npy", "csv"}));
     expmap->add_option("--out", out_, "Output: an OBJ or CSV file, or the folder of --format npy")->required();

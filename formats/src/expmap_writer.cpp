@@ -8,6 +8,7 @@
 #include "geotrace/mesh/errors.h"
 #include "json.h"
 #include "little_endian.h"
+#include "npy_folder.h"
 #include "text_line.h"
 
 namespace geotrace {
@@ -43,11 +44,7 @@ constexpr const char* kTheta =
     "direction at angle 0 (geotrace trace --angle 0: at a vertex its first outgoing edge projected, else the seed "
     "face's first edge); e_v = frame[i][1] is the direction at 90 degrees; uv = rho (cos theta, sin theta)";
 
-bool is_expmap_output(const fs::path& folder) {
-  std::ifstream in(folder / "meta.json");
-  const nlohmann::json meta = nlohmann::json::parse(in, nullptr, false);
-  return meta.is_object() && meta.value("format", "") == kFormatName;
-}
+bool is_expmap_output(const fs::path& folder) { return has_meta_format(folder, kFormatName); }
 
 }  // namespace
 
@@ -132,11 +129,7 @@ void ExpMapNpyWriter::finish() {
     out.close();
     if (!out) throw InputError(folder_.path() + ": write failed");
   }
-  std::ofstream meta_file(folder_.temp() / "meta.json");
-  meta_file << meta();
-  meta_file.close();
-  if (!meta_file) throw InputError(folder_.path() + ": write failed");
-  folder_.commit();
+  commit_npy_folder(folder_, meta());
 }
 
 ExpMapCsvWriter::ExpMapCsvWriter(std::ostream& out) : out_(out) { out_ << "seed,vertex,u,v\n"; }

@@ -11,6 +11,7 @@
 #include "geotrace/mesh/errors.h"
 #include "json.h"
 #include "little_endian.h"
+#include "npy_folder.h"
 
 namespace geotrace {
 
@@ -65,11 +66,7 @@ constexpr std::array<ArraySpec, messages> kArrays{{
 }};
 constexpr const char* kMessagesFile = "messages.jsonl";
 
-bool is_npy_output(const fs::path& folder) {
-  std::ifstream in(folder / "meta.json");
-  const nlohmann::json meta = nlohmann::json::parse(in, nullptr, false);
-  return meta.is_object() && meta.value("format", "") == kFormatName;
-}
+bool is_npy_output(const fs::path& folder) { return has_meta_format(folder, kFormatName); }
 
 }  // namespace
 
@@ -212,11 +209,7 @@ void NpyWriter::finish() {
     out.close();
     if (!out) throw InputError(folder_.path() + ": write failed");
   }
-  std::ofstream meta_file(folder_.temp() / "meta.json");
-  meta_file << meta();
-  meta_file.close();
-  if (!meta_file) throw InputError(folder_.path() + ": write failed");
-  folder_.commit();
+  commit_npy_folder(folder_, meta());
 }
 
 }  // namespace geotrace

@@ -102,3 +102,20 @@ def sphere_obj(tmp_path_factory):
     V, F, N = icosphere(3)
     write_obj(path, V, F, N)
     return path
+
+
+def interrupted_after(script, *args, timeout=120):
+    """Runs `script` (which prints "ready", then works until interrupted and prints
+    "interrupted SECONDS") in a Python of its own, sends it SIGINT half a second after "ready",
+    and returns the seconds it took to stop."""
+    import signal
+    import sys
+    import time
+    p = subprocess.Popen([sys.executable, "-c", script, *map(str, args)], stdout=subprocess.PIPE, text=True,
+                         env=dict(os.environ))
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(0.5)
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=timeout)
+    assert out.startswith("interrupted"), out
+    return float(out.split()[1])

@@ -2,18 +2,13 @@
 maps as one seed at a time and as `geotrace expmap --format npy` (read back with numpy alone),
 any thread count, the sparse views, bad input, Ctrl-C."""
 import json
-import os
-import signal
-import subprocess
-import sys
 import textwrap
-import time
 
 import numpy as np
 import pytest
 
 import geotrace
-from conftest import SPOT, icosphere, run_cli, write_obj
+from conftest import SPOT, interrupted_after, icosphere, run_cli, write_obj
 
 
 @pytest.fixture(scope="module")
@@ -154,15 +149,8 @@ def test_ctrl_c_stops_a_long_batch_of_maps():
         except KeyboardInterrupt:
             print("interrupted %.2f" % (time.monotonic() - t), flush=True)
     """)
-    p = subprocess.Popen([sys.executable, "-c", script, str(SPOT)], stdout=subprocess.PIPE, text=True,
-                         env=dict(os.environ))
-    assert p.stdout.readline().strip() == "ready"
-    time.sleep(0.5)
-    p.send_signal(signal.SIGINT)
-    out, _ = p.communicate(timeout=120)
-    assert out.startswith("interrupted"), out
     # stopped within a slab (~0.2 s of work) of the signal
-    assert float(out.split()[1]) < 10
+    assert interrupted_after(script, SPOT) < 10
 
 
 def test_the_automatic_ray_count_is_the_programs_on_a_mesh_that_needs_more_rays(tmp_path, binary):

@@ -1,17 +1,12 @@
 """The GIL is released while tracing: Python threads run beside a trace, and two threads tracing
 at once get what each gets alone. Ctrl-C stops a long batch with KeyboardInterrupt."""
-import os
-import signal
-import subprocess
-import sys
 import textwrap
 import threading
-import time
 
 import numpy as np
 
 import geotrace
-from conftest import SPOT
+from conftest import SPOT, interrupted_after
 
 
 def test_python_runs_while_a_batch_traces():
@@ -65,12 +60,5 @@ def test_ctrl_c_stops_a_long_batch():
         except KeyboardInterrupt:
             print("interrupted %.2f" % (time.monotonic() - t), flush=True)
     """)
-    p = subprocess.Popen([sys.executable, "-c", script, str(SPOT)], stdout=subprocess.PIPE, text=True,
-                         env=dict(os.environ))
-    assert p.stdout.readline().strip() == "ready"
-    time.sleep(0.5)
-    p.send_signal(signal.SIGINT)
-    out, _ = p.communicate(timeout=60)
-    assert out.startswith("interrupted"), out
     # stopped within a slab (~0.2 s of work) of the signal, not after the minutes of the batch
-    assert float(out.split()[1]) < 10
+    assert interrupted_after(script, SPOT) < 10
