@@ -426,11 +426,11 @@ TEST_CASE("a batch maps every seed as compute_expmap does, in seed order, the sa
   }
 }
 
-TEST_CASE("the automatic ray count keeps neighbouring rays at most h apart at the radius") {
+TEST_CASE("the automatic ray count keeps neighbouring rays at most 4/3 h apart at the radius") {
   const Model m = exact(make_icosphere(4));
   const double h = mean_edge(m);
-  CHECK(auto_directions(m, 5 * h) == 32);  // ceil(2 pi 5)
-  CHECK(auto_directions(m, 1.0) == int(std::ceil(2.0 * std::numbers::pi / h)));
+  CHECK(auto_directions(m, 5 * h) == 24);  // ceil(2 pi 5 3/4)
+  CHECK(auto_directions(m, 1.0) == int(std::ceil(2.0 * std::numbers::pi / (4.0 / 3.0 * h))));
   CHECK(auto_directions(m, 0.01 * h) == 8);
   CHECK_THROWS_AS(auto_directions(m, 0.0), InputError);
   CHECK_THROWS_WITH_AS(auto_directions(m, 1e7 * h), doctest::Contains("more than 1e6 rays"), InputError);

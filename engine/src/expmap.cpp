@@ -167,9 +167,10 @@ void make_sector(const std::vector<Sample>& a, const std::vector<Sample>& b, con
       for (std::size_t k = i + 1; k < 4; ++k) {
         const Vec3 d = quad[k]->lifted - quad[i]->lifted;
         bend = std::max({bend, std::abs(dot(d, quad[i]->normal)), std::abs(dot(d, quad[k]->normal))});
-        diameter = std::max(diameter, norm(quad[k]->flat - quad[i]->flat));
+        diameter = std::max(diameter, norm2(quad[k]->flat - quad[i]->flat));  // squared here
       }
     }
+    diameter = std::sqrt(diameter);
     // Folded: the rays' curves (on M-hat, smooth; the corners' feet on M can shift sideways by
     // more than a thin cell's width at the mesh's kinks) no longer turn counter-clockwise.
     for (std::size_t i = 0; i < n; ++i) {
@@ -194,14 +195,16 @@ void make_sector(const std::vector<Sample>& a, const std::vector<Sample>& b, con
   };
   const double uv_chord = std::hypot(ua[0] - ub[0], ua[1] - ub[1]);  // between the rays at rho = 1
   const std::size_t count = std::min(a.size(), b.size());
+  const double spacing = count > 1 ? std::max(a[1].rho, b[1].rho) : 0.0;  // the samples' (or a ray's whole length)
   for (std::size_t j = 0; j + 1 < count; ++j) {
     Cell& cell = add_cell({&a[j], &a[j + 1], &b[j + 1], &b[j]}, {&ua, &ua, &ub, &ub}, j == 0 ? 3 : 4);  // a triangle at the seed
     // The bulge: chords w between the rays' curve points and their uv counterparts, at both ends.
     const double inner = 0.5 * (a[j].rho + b[j].rho), outer = 0.5 * (a[j + 1].rho + b[j + 1].rho);
     const double w0 = norm(a[j].curve - b[j].curve), w1 = norm(a[j + 1].curve - b[j + 1].curve);
-    // Only where both rays have their samples at equal rho (up to the rounding of the arc lengths
-    // at the rays' ends), not in a last cell where they end apart, at a boundary.
-    const double slack = 1e-6 * outer;
+    // Only where both rays have their samples at equal rho (up to 1e-3 of the sample spacing: the
+    // rays' ends at r differ by the rounding of their arc lengths), not in a last cell where they
+    // end apart, at a boundary.
+    const double slack = 1e-3 * spacing;
     const bool level = std::abs(a[j].rho - b[j].rho) <= slack && std::abs(a[j + 1].rho - b[j + 1].rho) <= slack;
     if (level && outer - inner > 0.0) {
       const double dw = (w1 - w0) / (outer - inner);
@@ -324,7 +327,7 @@ Location locate(const std::vector<Sector>& sectors, const Vec3& x, bool boundary
       // The geodesic circle through a vertex bulges out of the chord between the rays by w^2 k / 8
       // mid-sector (k its geodesic curvature, w'/w), the uv circle by its own: the difference,
       // along the radius, takes the bilinear blend's O(dtheta^2) error out (§7).
-      const double radius = std::hypot(uv[0], uv[1]);
+      const double radius = std::sqrt(uv[0] * uv[0] + uv[1] * uv[1]);  // uv is bounded by r: no hypot needed
       if (radius > 0.0) {
         const double push = 0.5 * t * (1.0 - t) * ((1.0 - s) * cell.bulge[0] + s * cell.bulge[1]) / radius;
         uv = {uv[0] * (1.0 + push), uv[1] * (1.0 + push)};
@@ -614,7 +617,7 @@ void map_seed(const Model& model, const Setup& setup, RayTracers& tracers, int n
     // A boundary vertex mapped in a cap must be inside the disc and no closer in uv than in space
     // (the geodesic is never shorter than the straight line): otherwise the extrapolation is not
     // to be trusted and the vertex is left out.
-    const double rho = std::hypot(at.uv[0], at.uv[1]);
+    const double rho = std::sqrt(at.uv[0] * at.uv[0] + at.uv[1] * at.uv[1]);
     const bool trusted = !at.cap || (rho <= setup.trace.length &&
                                      norm(mesh.position(Vertex{v}) - x0) <= rho + 0.01 * model.mean_edge_length());
     if (at.state == Located::mapped && trusted) {

@@ -43,12 +43,13 @@
 namespace geotrace {
 
 // The automatic ray count (ExpMapOptions::directions = 0) keeps neighbouring rays at most this
-// fraction of the mean edge length h apart at radius r, as the plane measures it: N = ceil(2 pi r /
-// (kExpMapRaySpacing h)), at least 8. The interpolation error between rays falls with the square
-// of their spacing (docs/mathematics.md §7), so this one number sets it for every radius; on a
-// surface of negative curvature rays spread faster than in the plane and the spacing grows with
-// them.
-inline constexpr double kExpMapRaySpacing = 1.0;
+// multiple of the mean edge length h apart at radius r, as the plane measures it: N = ceil(2 pi r /
+// (kExpMapRaySpacing h)), at least 8; then every gap where neighbouring rays drift farther apart
+// than that (negative curvature, ridges, along a boundary) is bisected (docs/mathematics.md §7).
+// With the bulge term the error between rays falls at least with the square of their spacing;
+// 4/3 h keeps the unit sphere's mean uv error at r = 5 h under 2e-5 (1.5e-5 measured with the 24
+// rays it gives on 2562 vertices, 1.0e-5 with 32) at three quarters of the cost of h.
+inline constexpr double kExpMapRaySpacing = 4.0 / 3.0;
 // The rays auto_directions() gives a disc of radius `radius` on `model`; throws InputError for a
 // radius not positive and finite, or more than 1e6 rays.
 int auto_directions(const Model& model, double radius);
