@@ -44,7 +44,7 @@ class ExpmapCommand : public Command {
     expmap->add_flag("--all-vertices", all_vertices_, "Every vertex a face uses as a seed, in index order");
     expmap->add_option("--radius", radius_, "Geodesic radius of the disc: absolute, or a multiple of h (5h)")->required();
     expmap->add_option("--directions", directions_,
-                       "Radial geodesics per seed: auto (neighbouring rays at most 4/3 h apart at the radius, more rays "
+                       "Radial geodesics per seed: auto (neighbouring rays at most 3/2 h apart at the radius, more rays "
                        "where they spread) or N >= 3")
         ->capture_default_str()
         ->check(CLI::Validator(

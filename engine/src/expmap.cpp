@@ -160,7 +160,7 @@ void make_sector(const std::vector<Sample>& a, const std::vector<Sample>& b, con
     Vec3 normal;
     double offset = 0.0, bend = 0.0, diameter = 0.0;
     for (std::size_t i = 0; i < 4; ++i) {
-      cell.corner[i] = quad[i]->flat;
+      cell.corner[i] = quad[i]->curve;
       cell.uv[i] = {quad[i]->rho * (*dir[i])[0], quad[i]->rho * (*dir[i])[1]};
       normal += quad[i]->normal;
       offset = std::max(offset, norm(quad[i]->flat - quad[i]->lifted));

@@ -90,7 +90,7 @@ class Model:
         """The exponential map at one seed (a vertex id, a seed string, a 3D point or one
         (face, bary)): an (n_vertices, 2) float array of geodesic polar coordinates
         rho (cos theta, sin theta), NaN for vertices outside the disc of `radius` or where rays
-        cross (docs/mathematics.md §7). n_directions: None (the default: rays at most 4/3 h apart at
+        cross (docs/mathematics.md §7). n_directions: None (the default: rays at most 3/2 h apart at
         the radius, geotrace.expmap_directions) or at least 3. step: "auto" (the default; the rays
         sampled every h/4) or a fixed step, also the sample spacing. threads: 0 for all cores.
         For many seeds, expmaps() returns the same maps sparse.

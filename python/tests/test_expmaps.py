@@ -48,9 +48,9 @@ def test_expmaps_match_the_sphere_and_the_one_seed_map(sphere):
         assert np.array_equal(np.flatnonzero(~np.isnan(dense[:, 0])), vertex)
         assert np.array_equal(dense[vertex], uv)
     errors = np.concatenate(errors)
-    # measured (2026-12-23, 642 vertices, r 0.8 = 5.3 h, 34 automatic rays): mean 9.8e-5, max 1.5e-3
-    # (128 rays: 4.5e-5 and 4.5e-4; the 2562-vertex sphere's figures are in bench/README.md)
-    assert errors.mean() < 2e-4 and errors.max() < 3e-3
+    # measured (2026-12-23, 642 vertices, r 0.8 = 5.3 h, 23 automatic rays): mean 6.4e-5, max 2.2e-4
+    # (128 rays: 6.5e-6 and 2.9e-5; the 2562-vertex sphere's figures are in bench/README.md)
+    assert errors.mean() < 1.3e-4 and errors.max() < 5e-4
 
 
 def test_expmaps_are_the_same_on_any_thread_count_and_sparse_views_agree(sphere):

@@ -47,9 +47,9 @@ namespace geotrace {
 // (kExpMapRaySpacing h)), at least 8; then every gap where neighbouring rays drift farther apart
 // than that (negative curvature, ridges, along a boundary) is bisected (docs/mathematics.md §7).
 // With the bulge term the error between rays falls at least with the square of their spacing;
-// 4/3 h keeps the unit sphere's mean uv error at r = 5 h under 2e-5 (1.5e-5 measured with the 24
-// rays it gives on 2562 vertices, 1.0e-5 with 32) at three quarters of the cost of h.
-inline constexpr double kExpMapRaySpacing = 4.0 / 3.0;
+// 3/2 h keeps the unit sphere's mean uv error at r = 5 h under 1e-5 (9.7e-6 measured with the 21
+// rays it gives on 2562 vertices; 2.1e-5 with 16, 2.9e-6 with 32).
+inline constexpr double kExpMapRaySpacing = 1.5;
 // The rays auto_directions() gives a disc of radius `radius` on `model`; throws InputError for a
 // radius not positive and finite, or more than 1e6 rays.
 int auto_directions(const Model& model, double radius);
