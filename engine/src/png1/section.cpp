@@ -353,21 +353,7 @@ double SectionSolver::walk(SurfacePoint& at, SurfaceSample& s, Vec3& w, double l
   double walked = 0.0;
   for (int hop = 0; hop < tuning_.walk_hops && walked < length; ++hop) {
     turn_into_wedge(at, s, w);
-    Bary d = walk_displacement(at, s, w, length - walked);
-    // The hop is linear in the chart: where the patch's derivatives are far from its metric (a
-    // folded corner's patch, a sliver), its end in this face can lie many times the remaining
-    // length away on M-hat. Halve it until it does not (issue 23's fuzz finding: a hop 13 times
-    // its length on a patch over folded file normals).
-    for (int halving = 0; halving < tuning_.walk_halvings; ++halving) {
-      const Bary t{at.bary[0] + d[0], at.bary[1] + d[1], at.bary[2] + d[2]};
-      double inside = 1.0;  // the fraction of the hop within this face (0: it leaves at once, across an edge it is on)
-      for (int k = 0; k < 3; ++k)
-        if (t[k] < 0.0) inside = std::min(inside, at.bary[k] > 0.0 ? at.bary[k] / (at.bary[k] - t[k]) : 0.0);
-      if (inside == 0.0) break;
-      const Bary e{at.bary[0] + inside * d[0], at.bary[1] + inside * d[1], at.bary[2] + inside * d[2]};
-      if (!(norm(surface_.position(at.face, e) - s.position) > tuning_.walk_overshoot * (length - walked))) break;
-      for (double& c : d) c *= 0.5;
-    }
+    const Bary d = walk_displacement(at, s, w, length - walked);
     const Bary target{at.bary[0] + d[0], at.bary[1] + d[1], at.bary[2] + d[2]};
     const bool stays = min_coordinate(target) >= -tuning_.inside;
     const Vec3 before = s.position;

@@ -77,11 +77,6 @@ struct Tuning {
   double walk_fraction = 1e-9;
   // The walk takes at most this many chart hops.
   int walk_hops = 256;
-  // A walk's hop whose end in its face lies more than walk_overshoot times the remaining length
-  // away on M-hat is halved, at most walk_halvings times (SectionSolver::walk): a hop 256 times
-  // over comes back within bounds, and a walk never crawls in hops of nothing.
-  double walk_overshoot = 1.5;
-  int walk_halvings = 8;
 
   // --- The seed paper's adaptive step (§4.3) --------------------------------------------------
   // tol = adaptive_tolerance h (h / 2^6, the paper's value); a step whose |dN| is below tol is
