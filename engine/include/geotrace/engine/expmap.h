@@ -1,32 +1,31 @@
-// The discrete exponential map: geodesic polar coordinates on a disc around a seed
-// (docs/mathematics.md §7, the seed paper's Fig. 11).
+// The discrete exponential map: geodesic polar coordinates on a disc around a seed, for one seed
+// (dense) or a batch of seeds (sparse, one map per seed in seed order) (docs/mathematics.md §7,
+// the seed paper's Fig. 11).
 //
-// N rays of length r leave the seed at theta_k = 2 pi k / N (direction_at_angle's convention:
-// counter-clockwise about the M-hat normal at the seed). Each is sampled at arc lengths 0, delta,
-// 2 delta, ... and at its end, delta being TraceOptions::step (h/16 unless set): for a fixed png1
-// step these are its step points; adaptive and straightest paths are interpolated linearly in arc
-// length, and png1's automatic steps (the default, about an edge long) along the cubic Hermite
-// curve of their points and tangents, their arc lengths measured from chords and tangents
-// (docs/mathematics.md §7). Sample j of ray k
-// has uv = rho_j (cos theta_k, sin theta_k). The sector between rays k and k + 1 (cyclic) is cut
-// into cells by equal sample indices on both rays, on the rays' points on M (PathPoint::xyz): a
-// triangle at the seed, then quads; a sector ends where the shorter of its rays ends (boundary,
-// degenerate step). A vertex is in a cell when it lies within tol = b + 2 o + 1e-3 d of the cell's
-// two triangles (b the bend of M-hat over the cell: the largest height of one corner's M-hat point
-// above another's tangent plane, about 4 times the chord plane's sagitta; o the largest distance
-// between a corner on M and the M-hat point at its face coordinates: the vertex lies on both
-// surfaces, the corners on M up to o off; d the cell's diameter, a floor for flat cells) and its
-// projection onto the cell's best-fit plane inverts the bilinear map to (s, t) within 5% of the
-// unit square (room for the gap above a kink between cells, no extrapolation beyond the rim). Its
-// uv blends the corners' Cartesian uv bilinearly, not their (rho, theta): exact on a plane, and
-// mid-sector on the unit sphere off by (rho - sin rho cos rho)(1 - cos(dtheta / 2)) rather than
-// sin rho cos rho (1 - cos(dtheta / 2)), smaller up to rho = 0.95 (where sin 2 rho = rho) and on
-// every surface with K <= 0. Hits in several cells (near shared edges) must agree to within delta
-// and the nearest wins; otherwise rays of different sectors have crossed over the vertex and it is
-// `ambiguous`. So is a vertex in a folded cell: one whose corners do not all turn counter-clockwise
-// about the mean M-hat normal (each ray's normals oriented continuously from the seed's, so that
-// non-orientable meshes work), which is where neighbouring rays cross; every later cell of that
-// sector counts as folded too.
+// N rays of length r leave the seed at angles theta_k (direction_at_angle's convention:
+// counter-clockwise about the M-hat normal at the seed): 2 pi k / N for a given N; the automatic
+// count starts from rays kExpMapRaySpacing h apart at r and bisects where neighbouring rays drift
+// farther apart. Each ray is sampled at arc lengths 0, delta, 2 delta, ... and at its end: for a
+// fixed png1 step delta is the step and the samples its step points; straightest paths are
+// interpolated linearly in arc length at the step; png1's automatic steps (the default, about an
+// edge long) are sampled every ExpMapOptions::samples (h/4) along the cubic Hermite curve of their
+// points and tangents, their arc lengths measured from chords and tangents. Sample j of ray k has
+// uv = rho_j (cos theta_k, sin theta_k). The sector between neighbouring rays is cut into cells by
+// equal sample indices on both, on the rays' curve points (on M-hat, which interpolates the
+// vertices): a triangle at the seed, then quads; a sector ends where the shorter of its rays ends
+// (boundary, degenerate step), with a fan of triangles past the shorter ray's end. A vertex is in
+// a cell when it lies within tol = b + 2 o + 1e-3 d of the cell's two triangles (b the bend of
+// M-hat over the cell; o the largest distance between a corner's foot on M and the M-hat point at
+// the foot's face coordinates; d the cell's diameter) and its projection onto the cell's best-fit
+// plane inverts the bilinear map to (s, t) within 5% of the unit square; the boundary's vertices
+// may also lie in the caps past a sector that ends at a boundary. Its uv blends the corners'
+// Cartesian uv bilinearly, pushed out along its radius by the bulge term (the geodesic circle's
+// bulge between the rays against the uv circle's), which takes the blend's O(dtheta^2) error out.
+// Hits in several cells must agree to within delta and the nearest wins; otherwise rays of
+// different sectors have crossed over the vertex and it is `ambiguous`. So is a vertex in a folded
+// cell: one whose corners do not all turn counter-clockwise about the mean M-hat normal (each ray's
+// normals oriented continuously from the seed's, so that non-orientable meshes work), where
+// neighbouring rays cross; every later cell of that sector counts as folded too.
 #pragma once
 
 #include <array>
