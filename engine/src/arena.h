@@ -10,6 +10,9 @@
 
 namespace geotrace {
 
+// The threads a call asks for: `requested`, or all cores for 0.
+inline int thread_count(int requested) { return requested > 0 ? requested : tbb::info::default_concurrency(); }
+
 // Runs `work` in a oneTBB arena of `threads` threads. More threads than cores are allowed for
 // the call (oneTBB would otherwise cap the arena at the cores and print a warning), for users who
 // oversubscribe on purpose; the result never depends on the count.

@@ -62,15 +62,11 @@ class ChunkPool {
 // How the pipeline numbers points: across the whole batch, or afresh in every chunk.
 enum class PointNumbering { batch, chunk };
 
-int thread_count(const BatchOptions& options) {
-  return options.threads > 0 ? options.threads : tbb::info::default_concurrency();
-}
-
 // The five stages of trace_batch (batch.h), over the chunks `next` hands out.
 void run_pipeline(const Model& model, const std::function<JobRange()>& next,
                   const std::function<BatchJob(std::size_t)>& job, const BatchOptions& options,
                   const BatchOutput& output, PointNumbering numbering) {
-  const int threads = thread_count(options);
+  const int threads = thread_count(options.threads);
   // A few chunks per thread in flight keep every core busy.
   const std::size_t live_chunks = std::size_t(threads) * 4;
   ChunkPool pool(output.buffers);
@@ -129,7 +125,7 @@ void run_pipeline(const Model& model, const std::function<JobRange()>& next,
 void trace_batch(const Model& model, std::size_t count, const std::function<BatchJob(std::size_t)>& job,
                  const BatchOptions& options, const BatchOutput& output) {
   // Small chunks keep the balance dynamic.
-  const std::size_t chunk_size = std::clamp<std::size_t>(count / (std::size_t(thread_count(options)) * 64), 1, 16);
+  const std::size_t chunk_size = std::clamp<std::size_t>(count / (std::size_t(thread_count(options.threads)) * 64), 1, 16);
   std::size_t next = 0;
   const auto consecutive = [&] {
     const JobRange range{next, std::min(count, next + chunk_size)};

@@ -352,12 +352,12 @@ Location locate(const std::vector<Sector>& sectors, const Vec3& x, bool boundary
 }
 
 // What one thread reuses from seed to seed: marks of the vertices looked at (by epoch, so that
-// nothing is cleared per seed), their distances along edges, and the search's queues.
+// nothing is cleared per seed), their distances along edges, and the search's heap.
 struct Scratch {
   std::vector<std::uint32_t> seen;  // == epoch: looked at for the current seed
   std::vector<double> distance;     // along edges from the seed, for seen vertices
   std::uint32_t epoch = 0;
-  std::vector<std::uint32_t> candidates, queue;
+  std::vector<std::uint32_t> candidates;
   std::vector<std::pair<double, std::uint32_t>> heap;
   std::vector<std::vector<Sample>> samples;
   std::vector<double> angles;
@@ -634,10 +634,6 @@ int ray_count(const Model& model, const ExpMapOptions& options) {
   return options.directions != 0 ? options.directions : auto_directions(model, options.radius);
 }
 
-int thread_count(const ExpMapOptions& options) {
-  return options.threads > 0 ? options.threads : tbb::info::default_concurrency();
-}
-
 }  // namespace
 
 int auto_directions(const Model& model, double radius) {
@@ -660,7 +656,7 @@ ExpMap compute_expmap(const Model& model, const SurfacePoint& seed, const ExpMap
   Scratch scratch(model.mesh().vertex_count());
   SeedExpMap sparse;
   RayTracers tracers(model, options.method, setup.trace);
-  run_on_threads(thread_count(options),
+  run_on_threads(thread_count(options.threads),
                  [&] { map_seed(model, setup, tracers, n, options.directions == 0, seed, true, scratch, sparse, &map.rays); });
   map.frame = sparse.frame;
   map.uv.resize(model.mesh().vertex_count());
@@ -676,7 +672,7 @@ void compute_expmaps(const Model& model, std::span<const SurfacePoint> seeds, co
   const Setup setup = set_up(model, options);
   for (std::size_t i = 0; i < seeds.size(); ++i) check_seed(model, seeds[i], "seed " + std::to_string(i));
   const int n = ray_count(model, options);
-  const int threads = thread_count(options);
+  const int threads = thread_count(options.threads);
   const std::size_t vertices = model.mesh().vertex_count();
   tbb::enumerable_thread_specific<Scratch> scratch([vertices] { return Scratch(vertices); });
   RayTracers tracers(model, options.method, setup.trace);
