@@ -67,7 +67,9 @@ double patch_distance(const Png1Surface& surface, Face f, Bary l, const Vec3& x)
     const auto [a, b] = g.solve(dot(s.du, r), dot(s.dv, r));
     const double du = -a, dv = -b;
     if (!(std::abs(du) + std::abs(dv) > patch_converged)) break;
-    l = clamp_to_face({l[0] - du - dv, l[1] + du, l[2] + dv});
+    const Bary next = clamp_to_face({l[0] - du - dv, l[1] + du, l[2] + dv});
+    if (next == l) break;  // held at the face's boundary: every further iteration is this one
+    l = next;
   }
   return best;
 }
@@ -90,7 +92,7 @@ class Checker {
   void check_end_point();
   bool lies_in(const SurfacePoint& p, Face g) const;
   bool on_boundary(const SurfacePoint& p) const;
-  double ring_gap(Face f, const Vec3& x, double tolerance) const;
+  double ring_gap(Face f, const Vec3& x, double tolerance);
   double twin_gap(const Vec3& x);
 
   const Model& model_;
@@ -104,6 +106,8 @@ class Checker {
   double polyline_ = 0.0;
   std::array<bool, path_violation_kind_count> seen_{};
   std::optional<GeodesicPath> twin_;
+  std::vector<Face> ring_;  // ring_gap's faces so far
+  std::vector<std::size_t> twin_index_;  // the twin's step points, sorted by surface_xyz
   PathCheck result_;
 };
 
@@ -210,9 +214,11 @@ void Checker::check_png1_point(std::size_t k) {
   const double tolerance = pc::surface * diameter_;
   double gap = norm(q.surface_xyz - surface.position(q.point.face, q.point.bary));
   if (!q.crossing && request_.options.projection == Projection::normal && gap > 0.0) {
+    // The twin's lookup before the ring's search: the same verdict, and on a folded surface
+    // (most points from the twin) a small part of the cost (fuzz timeouts on tiny folded tori).
     gap = std::min(gap, patch_distance(surface, q.point.face, q.point.bary, q.surface_xyz));
-    if (gap > tolerance) gap = std::min(gap, ring_gap(q.point.face, q.surface_xyz, tolerance));
     if (gap > tolerance) gap = std::min(gap, twin_gap(q.surface_xyz));
+    if (gap > tolerance) gap = std::min(gap, ring_gap(q.point.face, q.surface_xyz, tolerance));
   }
   result_.max_surface_gap = std::max(result_.max_surface_gap, std::isfinite(gap) ? gap / diameter_ : 0.0);
   if (gap > tolerance)
@@ -231,11 +237,16 @@ void Checker::check_png1_point(std::size_t k) {
 // rule looks for the foot in the one-ring of the M-hat point's patch face (§4.2(iv)), so that
 // patch is one of these; it is the foot's face's neighbour where the foot lies across an edge or
 // a vertex from it.
-double Checker::ring_gap(Face f, const Vec3& x, double tolerance) const {
+double Checker::ring_gap(Face f, const Vec3& x, double tolerance) {
   double best = std::numeric_limits<double>::infinity();
+  ring_.clear();
   for (Vertex v : mesh_.corners(f))
     for (const Dart d : mesh_.faces_around(v)) {
       const Face g = mesh_.face(d.h);
+      // A face met again (f itself from each corner, its neighbours from two) gives the same
+      // distance again: once is enough.
+      if (std::find(ring_.begin(), ring_.end(), g) != ring_.end()) continue;
+      ring_.push_back(g);
       const auto& c = mesh_.corners(g);
       const ClosestOnTriangle on = closest_point_on_triangle(x, mesh_.position(c[0]), mesh_.position(c[1]), mesh_.position(c[2]));
       best = std::min(best, patch_distance(model_.surface(), g, on.bary, x));
@@ -247,14 +258,27 @@ double Checker::ring_gap(Face f, const Vec3& x, double tolerance) const {
 // The distance of x from M-hat through the parametric twin's step point at x; infinite if the
 // twin has none exactly there.
 double Checker::twin_gap(const Vec3& x) {
+  auto less = [](const Vec3& a, const Vec3& b) {
+    return a.x != b.x ? a.x < b.x : a.y != b.y ? a.y < b.y : a.z < b.z;
+  };
   if (!twin_) {
     TraceOptions o = request_.options;
     o.projection = Projection::parametric;
     twin_ = trace(model_, request_.method, request_.start, request_.direction, o);
+    // The twin's step points by position (the first of equal ones, as a scan in order finds it).
+    for (std::size_t i = 0; i < twin_->points.size(); ++i)
+      if (!twin_->points[i].crossing && is_finite(twin_->points[i].surface_xyz)) twin_index_.push_back(i);
+    std::stable_sort(twin_index_.begin(), twin_index_.end(), [&](std::size_t a, std::size_t b) {
+      return less(twin_->points[a].surface_xyz, twin_->points[b].surface_xyz);
+    });
   }
-  for (const PathPoint& r : twin_->points)
-    if (!r.crossing && r.surface_xyz == x) return norm(model_.surface().position(r.point.face, r.point.bary) - x);
-  return std::numeric_limits<double>::infinity();
+  if (!is_finite(x)) return std::numeric_limits<double>::infinity();
+  const auto it = std::lower_bound(twin_index_.begin(), twin_index_.end(), x, [&](std::size_t i, const Vec3& v) {
+    return less(twin_->points[i].surface_xyz, v);
+  });
+  if (it == twin_index_.end() || !(twin_->points[*it].surface_xyz == x)) return std::numeric_limits<double>::infinity();
+  const PathPoint& r = twin_->points[*it];
+  return norm(model_.surface().position(r.point.face, r.point.bary) - x);
 }
 
 // The segment from point k - 1 to point k lies in one face of M.

@@ -1,7 +1,9 @@
 #include "section.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <utility>
 
@@ -84,10 +86,34 @@ SectionSolver::Status SectionSolver::newton(SurfacePoint& at, const SectionPlane
   // each further iteration still gains four orders of magnitude, at a third of the cost.
   SurfaceSample s;
   Face jacobian_face;
+  // An iteration is a function of its state alone: `at`, boundary_hits and, with the Jacobian
+  // kept, the point it was evaluated at. Where a state repeats exactly, the iterates cycle for
+  // ever (a point on an edge whose two faces each send it across to the other, a corner whose fan
+  // sends it back into the same face) and would fail once the iterations run out: they fail now,
+  // with the same result at a small part of the cost.
+  // (Compared bit for bit: 0 and -0 are not the same state.)
+  struct State {
+    SurfacePoint at, jacobian_at;
+    int boundary_hits = 0;
+    bool operator==(const State& o) const {
+      return at.face == o.at.face && jacobian_at.face == o.jacobian_at.face && boundary_hits == o.boundary_hits &&
+             std::memcmp(at.bary.data(), o.at.bary.data(), sizeof at.bary) == 0 &&
+             std::memcmp(jacobian_at.bary.data(), o.jacobian_at.bary.data(), sizeof at.bary) == 0;
+    }
+  };
+  std::array<State, 4> seen;
+  std::size_t seen_count = 0;
+  SurfacePoint jacobian_at;
   for (int iteration = 0; iteration < tuning_.newton_iterations; ++iteration) {
-    if (at.face == jacobian_face) {
+    const bool kept = at.face == jacobian_face;
+    const State state{at, kept ? jacobian_at : SurfacePoint{}, boundary_hits};
+    for (std::size_t k = 0; k < std::min(seen_count, seen.size()); ++k)
+      if (seen[k] == state) return Status::failed;
+    seen[seen_count++ % seen.size()] = state;
+    if (kept) {
       s.position = surface_.position(at.face, at.bary);
     } else {
+      jacobian_at = at;
       s = surface_.eval(at);
       jacobian_face = at.face;
     }
@@ -103,8 +129,8 @@ SectionSolver::Status SectionSolver::newton(SurfacePoint& at, const SectionPlane
     const double det = j11 * j22 - j12 * j21;
     if (!(std::abs(det) > 0.0) || !std::isfinite(det)) return Status::failed;
     double du = -(j22 * f1 - j12 * f2) / det, dv = -(j11 * f2 - j21 * f1) / det;
-    const double size = std::abs(du) + std::abs(dv);  // damped to half a face
-    if (size > tuning_.newton_move) du *= tuning_.newton_move / size, dv *= tuning_.newton_move / size;
+    const double move = std::abs(du) + std::abs(dv);  // damped to half a face
+    if (move > tuning_.newton_move) du *= tuning_.newton_move / move, dv *= tuning_.newton_move / move;
     const Bary target{at.bary[0] - du - dv, at.bary[1] + du, at.bary[2] + dv};
     // A correction this small leaves a residual far below round-off: take it without evaluating.
     if (std::abs(du) + std::abs(dv) < tuning_.settled_move && min_coordinate(target) >= 0.0 && dot(r, plane.t) > 0.0 &&
@@ -353,18 +379,48 @@ double SectionSolver::walk(SurfacePoint& at, SurfaceSample& s, Vec3& w, double l
   double walked = 0.0;
   for (int hop = 0; hop < tuning_.walk_hops && walked < length; ++hop) {
     turn_into_wedge(at, s, w);
-    const Bary d = walk_displacement(at, s, w, length - walked);
-    const Bary target{at.bary[0] + d[0], at.bary[1] + d[1], at.bary[2] + d[2]};
-    const bool stays = min_coordinate(target) >= -tuning_.inside;
+    const double remaining = length - walked;
+    const Bary d = walk_displacement(at, s, w, remaining);
     const Vec3 before = s.position;
     const Face from = at.face;
-    left = !advance(at, target, crossings);
+    const SurfacePoint start = at;
+    const std::size_t recorded = crossings ? crossings->size() : 0;
+    // The hop along the chart's straight line, cut to `fraction` of d: it moves `at` (within the
+    // face, or to the first edge or vertex and across) and returns its chord on M-hat.
+    bool stays = false;
+    auto hop_by = [&](double fraction) {
+      at = start;
+      if (crossings) crossings->resize(recorded);
+      const Bary target{at.bary[0] + fraction * d[0], at.bary[1] + fraction * d[1], at.bary[2] + fraction * d[2]};
+      stays = min_coordinate(target) >= -tuning_.inside;
+      left = !advance(at, target, crossings);
+      return norm(surface_.position(at.face, at.bary) - before);
+    };
+    const double chord = hop_by(1.0);
+    // The chart is linear only to first order: near a fold of the patch (a near-singular chart)
+    // its straight line runs far longer on M-hat than asked, 13 times in a fuzz input, and the
+    // path jumps there and back. Such a hop is cut, by bisection on its fraction, to a chord of
+    // at most the length left, and the walk goes on from where it stops.
+    bool cut = false;
+    if (chord > tuning_.walk_overshoot * remaining) {
+      double lo = 0.0, hi = 1.0;
+      for (int it = 0; it < tuning_.walk_cut_iterations; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        const double c = hop_by(mid);
+        if (c > remaining) hi = mid;
+        else lo = mid;
+        if (c <= remaining && c >= remaining / tuning_.walk_overshoot) break;
+      }
+      hop_by(lo);
+      cut = true;
+      if (!(lo > 0.0)) break;  // no cut of the hop stays within the length: the walk ends here
+    }
     const SurfaceSample next = surface_.eval(at);
     walked += norm(next.position - before);
     const Vec3 carried = carry(w, at, next, from);
     if (is_finite(carried) && norm(carried) > 0.0) w = normalize(carried);
     s = next;
-    if (left || stays) break;
+    if (left || (stays && !cut)) break;
   }
   return std::min(walked, length);
 }
