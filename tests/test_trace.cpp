@@ -578,3 +578,55 @@ TEST_CASE("a PathTracer reused from path to path gives trace()'s paths exactly")
     }
   }
 }
+
+namespace {
+
+bool has_violation(const PathCheck& check, PathViolationKind kind) {
+  for (const PathViolation& v : check.violations)
+    if (v.kind == kind) return true;
+  return false;
+}
+
+// A copy of `path` whose step points after the first two go back and forth between them.
+GeodesicPath back_and_forth(const GeodesicPath& path, int turns) {
+  std::vector<PathPoint> steps;
+  for (const PathPoint& q : path.points)
+    if (!q.crossing && steps.size() < 2) steps.push_back(q);
+  GeodesicPath copy = path;
+  copy.points.clear();
+  for (int k = 0; k < turns + 2; ++k) copy.points.push_back(steps[std::size_t(k % 2)]);
+  return copy;
+}
+
+}  // namespace
+
+TEST_CASE("the bounce check: a path going to and fro on a gentle surface, not a geodesic winding round a needle") {
+  // On the flat disc, chords of a full step each turning back by 180 degrees: three in a row are
+  // a bounce, two are not.
+  const Model disc = exact(make_disc(6, 24));
+  const double h = disc.mean_edge_length();
+  const TraceOptions options{.length = 2 * h, .step = Step::absolute(h / 8), .control = StepControl::fixed};
+  const SurfacePoint start{Face{0}, {0.2, 0.3, 0.5}};
+  const PathRequest request{Method::png1, start, direction_at_angle(disc, start, 30), options};
+  const GeodesicPath path = trace(disc, request.method, request.start, request.direction, request.options);
+  REQUIRE(path.points.size() > 4);
+  CHECK(has_violation(check_path(disc, back_and_forth(path, 3), {.request = request}), PathViolationKind::bounce));
+  CHECK_FALSE(has_violation(check_path(disc, back_and_forth(path, 2), {.request = request}), PathViolationKind::bounce));
+  CHECK_FALSE(has_violation(check_path(disc, path, {.request = request}), PathViolationKind::bounce));
+
+  // A sliver's two faces closed into a pillow, a needle 0.16 across and 4 long (fuzz input
+  // bounce_helix_on_a_needle.bin): a geodesic winds round it, and with a step of about half its
+  // girth every chord turns back where the step passes a rim. M-hat's normal turns by more than
+  // 60 degrees over each such step, so these turns are not judged; the path keeps the contract.
+  TriangleSoup needle;
+  needle.positions = {{0.125, 0, 0}, {0, -4, -0.03125}, {-0.03125, -0.03125, -0.03125}};
+  needle.triangles = {{2, 1, 0}, {0, 1, 2}};
+  const Model pillow = make_model(std::move(needle));
+  const SurfacePoint on{Face{1}, {0.096073138714853387, 0.63359645800164799, 0.27033040328349872}};
+  const TraceOptions along{.length = 26.580387192018961, .step = Step::absolute(0.10382963746882407),
+                           .control = StepControl::fixed, .projection = Projection::parametric};
+  const PathRequest wind{Method::png1, on, Vec3{-0.70126850467263291, 0.70747593235942163, -0.087751293360135055}, along};
+  const GeodesicPath winding = trace(pillow, wind.method, wind.start, wind.direction, wind.options);
+  const PathCheck check = check_path(pillow, winding, {.request = wind});
+  CHECK_MESSAGE(check.ok(), check.summary());
+}

@@ -28,7 +28,15 @@ namespace pc = path_check;
 // (2 / k) sin(k delta / 2) <= 0.955 delta: shorter chords may turn back rightly (a step over a
 // thin fin, a crease sharper than 60 degrees: fandisk.obj has them). Three such turns in a row
 // are a path stuck between two places while its length runs out.
+// That bound on k holds only where M-hat bends gently within the step: a rim far sharper than
+// the step (a sliver's two faces closed into a needle 0.1 across, fuzz input
+// bounce_helix_on_a_needle.bin) turns a path by 180 degrees in a short part of a long straight
+// step, and a geodesic winding round it turns its chords back at every step. A geodesic's
+// tangent turns no faster than the normal (T' = k_n N and |N'| >= |k_n|), so a turn is judged
+// only where M-hat's normal turns by less than 60 degrees over each of its two chords: then the
+// tangent turns by less than 120 degrees over both.
 constexpr double cos_turn_back = -0.5;
+constexpr double cos_normal_turn = 0.5;
 constexpr double straight_chord = 0.955;  // times the step delta
 constexpr int bounce_turns = 3;
 
@@ -353,20 +361,30 @@ void Checker::check_bounce() {
   const double straight = straight_chord * longest;
   const Vec3* before = nullptr;  // the previous step point's M-hat point
   Vec3 chord;                    // the previous step chord
+  Vec3 normal;                   // M-hat's normal at the previous step point (at its foot's parameters)
+  bool gentle = false;           // the previous chord's normal turn below 60 degrees
   int chords = 0, turns = 0;     // turns: consecutive chords turning back
+  const Png1Surface& surface = model_.surface();
+  const std::size_t faces = mesh_.face_count();
   for (std::size_t k = 0; k < path_.points.size() && turns < bounce_turns; ++k) {
     const PathPoint& q = path_.points[k];
     if (q.crossing) continue;
+    // (Faces out of range are reported by check_point; such a point's normal is not looked at.)
+    const bool valid = q.point.face.valid() && q.point.face.idx() < faces;
+    const Vec3 n = valid ? surface.eval(q.point.face, q.point.bary).normal : Vec3{};
     if (before) {
       const Vec3 next = q.surface_xyz - *before;
-      const bool back = chords > 0 && dot(next, chord) < cos_turn_back * norm(next) * norm(chord) &&
+      const bool gentle_next = valid && dot(n, normal) >= cos_normal_turn;
+      const bool back = chords > 0 && gentle && gentle_next && dot(next, chord) < cos_turn_back * norm(next) * norm(chord) &&
                         std::min(norm(next), norm(chord)) >= straight;
       turns = back ? turns + 1 : 0;
       if (turns == bounce_turns) fail(Kind::bounce, at(k) + ": the third step in a row turning back");
       chord = next;
+      gentle = gentle_next;
       ++chords;
     }
     before = &q.surface_xyz;
+    normal = n;
   }
 }
 

@@ -27,9 +27,15 @@ for t in "${targets[@]}"; do
   [ -f "$here/$t.dict" ] && dict=(-dict="$here/$t.dict")
   max_len=4096
   [ "$t" = trace ] && max_len=512  # the decoder reads at most ~250 bytes
-  # A unit runs in milliseconds; one that takes seconds is a hang.
+  # A reader's unit runs in milliseconds; one that takes seconds is a hang. A trace unit traces
+  # its path and the path continued from its end state, and checks both (the check may trace
+  # each again, as the parametric twin), under ASan, UBSan and coverage, about 30 times slower
+  # than a Release build: the slowest kept inputs (regressions/trace/slow_*) take 3.3 s there,
+  # 0.1 s in Release. 10 s keeps three times that margin.
+  timeout=5
+  [ "$t" = trace ] && timeout=10
   # shellcheck disable=SC2086  # GEOTRACE_FUZZ_FLAGS is a list of flags
-  if ! "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -max_len=$max_len -timeout=5 "${dict[@]}" \
+  if ! "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -max_len=$max_len -timeout=$timeout "${dict[@]}" \
       -artifact_prefix="$build/fuzz/artifacts/$t/" ${GEOTRACE_FUZZ_FLAGS:-} "$work/$t" "${seeds[@]}" \
       >"$build/fuzz/$t.log" 2>&1; then
     tail -n 40 "$build/fuzz/$t.log"

@@ -101,15 +101,20 @@ SectionSolver::Status SectionSolver::newton(SurfacePoint& at, const SectionPlane
              std::memcmp(jacobian_at.bary.data(), o.jacobian_at.bary.data(), sizeof at.bary) == 0;
     }
   };
+  // Watched from the fifth iteration on (a cycle goes on repeating its states): a healthy solve
+  // has converged by then and pays nothing for the watch.
+  constexpr int cycle_watch = 4;
   std::array<State, 4> seen;
   std::size_t seen_count = 0;
   SurfacePoint jacobian_at;
   for (int iteration = 0; iteration < tuning_.newton_iterations; ++iteration) {
     const bool kept = at.face == jacobian_face;
-    const State state{at, kept ? jacobian_at : SurfacePoint{}, boundary_hits};
-    for (std::size_t k = 0; k < std::min(seen_count, seen.size()); ++k)
-      if (seen[k] == state) return Status::failed;
-    seen[seen_count++ % seen.size()] = state;
+    if (iteration >= cycle_watch) {
+      const State state{at, kept ? jacobian_at : SurfacePoint{}, boundary_hits};
+      for (std::size_t k = 0; k < std::min(seen_count, seen.size()); ++k)
+        if (seen[k] == state) return Status::failed;
+      seen[seen_count++ % seen.size()] = state;
+    }
     if (kept) {
       s.position = surface_.position(at.face, at.bary);
     } else {
@@ -377,6 +382,7 @@ double SectionSolver::walk(SurfacePoint& at, SurfaceSample& s, Vec3& w, double l
                            std::vector<SurfacePoint>* crossings, bool& left) const {
   left = false;
   double walked = 0.0;
+  int cuts = 0;
   for (int hop = 0; hop < tuning_.walk_hops && walked < length; ++hop) {
     turn_into_wedge(at, s, w);
     const double remaining = length - walked;
@@ -401,26 +407,33 @@ double SectionSolver::walk(SurfacePoint& at, SurfaceSample& s, Vec3& w, double l
     // its straight line runs far longer on M-hat than asked, 13 times in a fuzz input, and the
     // path jumps there and back. Such a hop is cut, by bisection on its fraction, to a chord of
     // at most the length left, and the walk goes on from where it stops.
-    bool cut = false;
+    // A walk makes at most walk_cuts such cuts, each leaving at most a third of what was left; where
+    // the bisection finds no chord of that window (the chord leaps within its last fraction), the
+    // walk takes the shorter hop and ends, short, rather than crawl on at a bounded but high cost.
+    bool cut = false, last = false;
     if (chord > tuning_.walk_overshoot * remaining) {
-      double lo = 0.0, hi = 1.0;
+      double lo = 0.0, hi = 1.0, c = 0.0;
       for (int it = 0; it < tuning_.walk_cut_iterations; ++it) {
         const double mid = 0.5 * (lo + hi);
-        const double c = hop_by(mid);
-        if (c > remaining) hi = mid;
-        else lo = mid;
-        if (c <= remaining && c >= remaining / tuning_.walk_overshoot) break;
+        const double m = hop_by(mid);
+        if (m > remaining) {
+          hi = mid;
+        } else {
+          lo = mid, c = m;
+          if (m >= remaining / tuning_.walk_overshoot) break;
+        }
       }
+      if (!(lo > 0.0)) break;  // no cut of the hop stays within the length: the walk ends here
       hop_by(lo);
       cut = true;
-      if (!(lo > 0.0)) break;  // no cut of the hop stays within the length: the walk ends here
+      last = ++cuts >= tuning_.walk_cuts || c < remaining / tuning_.walk_overshoot;
     }
     const SurfaceSample next = surface_.eval(at);
     walked += norm(next.position - before);
     const Vec3 carried = carry(w, at, next, from);
     if (is_finite(carried) && norm(carried) > 0.0) w = normalize(carried);
     s = next;
-    if (left || (stays && !cut)) break;
+    if (left || last || (stays && !cut)) break;
   }
   return std::min(walked, length);
 }

@@ -79,9 +79,10 @@ struct Tuning {
   int walk_hops = 256;
   // A hop whose chord on M-hat exceeds this multiple of the length left is cut, by at most
   // walk_cut_iterations bisections of its chart displacement, to a chord between 1 / walk_overshoot
-  // of that length and the length itself (§4.4).
+  // of that length and the length itself; a walk makes at most walk_cuts cuts (§4.4).
   double walk_overshoot = 1.5;
-  int walk_cut_iterations = 24;
+  int walk_cut_iterations = 16;
+  int walk_cuts = 8;
 
   // --- The seed paper's adaptive step (§4.3) --------------------------------------------------
   // tol = adaptive_tolerance h (h / 2^6, the paper's value); a step whose |dN| is below tol is

@@ -39,7 +39,9 @@
 //                  M follow the M-hat curve, measured ratios stay within 1 +- 0.05
 //   bounce         three step chords in a row each turning back by more than 120 degrees while
 //                  at least 0.955 delta long, delta the longest step: the fixed step, or the
-//                  automatic step's cap of h (see check.cpp)
+//                  automatic step's cap of h, and while M-hat's normal turns by less than 60
+//                  degrees over each chord (a geodesic winding round a rim far sharper than the
+//                  step turns its chords back rightly; see check.cpp)
 //   frames         1e-9 for unit length and orthogonality: each is normalised or projected once
 //                  from vectors computed in double, a few ulps off
 // straightest is closed form in each face (a line in the unfolded faces), so it is held to
