@@ -410,8 +410,11 @@ double SectionSolver::walk(SurfacePoint& at, SurfaceSample& s, Vec3& w, double l
     // A walk makes at most walk_cuts such cuts, each leaving at most a third of what was left; where
     // the bisection finds no chord of that window (the chord leaps within its last fraction), the
     // walk takes the shorter hop and ends, short, rather than crawl on at a bounded but high cost.
+    // (Only where the overshoot is above round-off: a walk of a length near round-off, the
+    // first guess of a section that short, has chords of round-off, and cutting those took a
+    // path 5e-9 D off M-hat in a fuzz input, surface_off_walk_cut_at_round_off.bin.)
     bool cut = false, last = false;
-    if (chord > tuning_.walk_overshoot * remaining) {
+    if (chord > tuning_.walk_overshoot * remaining + tuning_.plane_residual * (norm(before) + length)) {
       double lo = 0.0, hi = 1.0, c = 0.0;
       for (int it = 0; it < tuning_.walk_cut_iterations; ++it) {
         const double mid = 0.5 * (lo + hi);
