@@ -169,4 +169,12 @@ void remove_temporaries_on_failure(const std::vector<std::string>& outputs) {
     if (!out.empty()) s.temporaries.push_back(temporary_path(out, s.root_pid));
 }
 
+void remove_on_failure(const std::filesystem::path& temporary) {
+  State& s = state();
+  const std::lock_guard lock(s.mutex);
+  s.temporaries.push_back(temporary);
+}
+
+long root_pid() { return state().initialized ? state().root_pid : long(::getpid()); }
+
 }  // namespace geotrace::cli::mpi

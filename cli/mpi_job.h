@@ -9,6 +9,7 @@
 // (fail_run), and every rank removes the output's temporary files when the job is killed.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -55,5 +56,9 @@ int exit_after_error(const char* kind, const std::string& message, int code);
 // Outputs the run writes through temporaries (atomic_file.h) named after rank 0's process: every
 // rank removes them when the job is killed. Empty paths are skipped.
 void remove_temporaries_on_failure(const std::vector<std::string>& outputs);
+// A temporary of another name (mpi_trace.cpp's copy of standard output), removed likewise.
+void remove_on_failure(const std::filesystem::path& temporary);
+// Rank 0's process id, what the temporaries are named after (the program's own without MPI).
+long root_pid();
 
 }  // namespace geotrace::cli::mpi

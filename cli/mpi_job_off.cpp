@@ -1,4 +1,6 @@
 // mpi_job.h without MPI (GEOTRACE_MPI off): one process, and nothing of MPI is ever called.
+#include <unistd.h>
+
 #include <stdexcept>
 
 #include "mpi_job.h"
@@ -18,5 +20,7 @@ int exit_after_error(const char* kind, const std::string& message, int code) { r
 void fail_run(const char*, const std::string& message, int) { throw std::logic_error("fail_run without MPI: " + message); }
 void fail_run_with_current_exception() { throw std::logic_error("fail_run without MPI"); }
 void remove_temporaries_on_failure(const std::vector<std::string>&) {}
+void remove_on_failure(const std::filesystem::path&) {}
+long root_pid() { return long(::getpid()); }
 
 }  // namespace geotrace::cli::mpi

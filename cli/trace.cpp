@@ -398,18 +398,16 @@ void TraceCommand::write(const Model& model, std::size_t count, const std::funct
   info.with_tangents = options.trace.tangents;
   Progress progress(count, mpi::is_root() && !quiet_ && !no_progress_ && ::isatty(STDERR_FILENO));
   const bool points_out = !out_.empty() || summary_.empty();
-  const auto trace_sharded_into = [&](std::ostream* points, NpyWriter* arrays, std::ostream* summary) {
-    trace_sharded(model, count, job, options,
-                  {format, points_out, !summary_.empty(), info, points, arrays, summary, &progress});
-  };
-  if (mpi::active()) mpi::remove_temporaries_on_failure({out_, summary_});
-  if (mpi::active() && !mpi::is_root()) return trace_sharded_into(nullptr, nullptr, nullptr);  // rank 0 writes
+  if (mpi::active()) {  // every rank writes its own paths (mpi_trace.h)
+    mpi::remove_temporaries_on_failure({out_, summary_});
+    return trace_sharded(model, count, job, options,
+                         {format, points_out, !summary_.empty(), info, out_, summary_, &progress});
+  }
   std::vector<RenderPath> drawn;  // with --render: each path's polyline, thinned as it comes
   const double tolerance = drawing ? polyline_tolerance(model, *drawing) : 0.0;
   std::optional<NpyWriter> arrays;  // made before tracing: a bad --out fails at once
   if (format == OutputFormat::npy) arrays.emplace(out_, info);
   const auto trace_into = [&](std::ostream* points, std::ostream* summary) {
-    if (mpi::active()) return trace_sharded_into(points, arrays ? &*arrays : nullptr, summary);
     PathSinks sinks({points, arrays ? &*arrays : nullptr, summary}, format, info, drawing ? &drawn : nullptr, tolerance,
                     progress);
     trace_batch(model, count, job, options, sinks.output());

@@ -43,14 +43,15 @@ doctest_discover_tests(geotrace_tests PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPE
 
 
 # geotrace trace under mpirun against one process (tests/mpi/mpi_trace.sh), in a GEOTRACE_MPI
-# build: every format byte-identical for 2 and 3 ranks, bad input, a killed rank.
+# build: every format byte-identical for 2, 3 and 8 ranks (oversubscribed on CI's 2 cores), bad
+# input, a killed rank.
 if(GEOTRACE_MPI)
-  foreach(np 2 3)
+  foreach(np 2 3 8)
     add_test(NAME mpi_trace_same_bytes_np${np}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_trace.sh $<TARGET_FILE:geotrace> same ${np})
   endforeach()
   add_test(NAME mpi_trace_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_trace.sh $<TARGET_FILE:geotrace> errors)
   add_test(NAME mpi_trace_killed_rank COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_trace.sh $<TARGET_FILE:geotrace> killed)
-  set_tests_properties(mpi_trace_same_bytes_np2 mpi_trace_same_bytes_np3 mpi_trace_bad_input mpi_trace_killed_rank
+  set_tests_properties(mpi_trace_same_bytes_np2 mpi_trace_same_bytes_np3 mpi_trace_same_bytes_np8 mpi_trace_bad_input mpi_trace_killed_rank
                        PROPERTIES LABELS mpi RUN_SERIAL ON)
 endif()

@@ -51,6 +51,8 @@ fs::path named_target(const std::string& path) {
 
 fs::path temporary_path(const std::string& path, long pid) { return temp_sibling(named_target(path), pid); }
 
+fs::path replaced_path(const std::string& path) { return named_target(path); }
+
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
   fs::path target(path);
   if (fs::is_directory(target)) throw InputError(path + ": is a directory");

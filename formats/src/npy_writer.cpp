@@ -142,10 +142,10 @@ NpyWriter::NpyWriter(const std::string& folder, OutputInfo info)
     : info_(std::move(info)), formatter_(info_.with_surface_points, info_.with_tangents),
       folder_(folder, is_npy_output) {
   files_.resize(slot_count);
+  const std::vector<FileSlot> slots = file_slots(folder_.temp(), info_);
   for (std::size_t s = 0; s < slot_count; ++s) {
-    if ((s == surface_points && !info_.with_surface_points) || (s == tangents && !info_.with_tangents)) continue;
-    const std::string name = s == messages ? std::string(kMessagesFile) : std::string(kArrays[s].name) + ".npy";
-    const fs::path path = folder_.temp() / name;
+    if (slots[s].path.empty()) continue;
+    const fs::path& path = slots[s].path;
     files_[s] = std::make_unique<File>(File{path, std::ofstream(path, std::ios::binary | std::ios::trunc)});
     if (s != messages) files_[s]->out << std::string(kHeaderBytes, ' ');  // rewritten by finish()
     if (!files_[s]->out) throw InputError(folder + ": cannot write " + path.filename().string());
@@ -196,6 +196,23 @@ std::vector<std::size_t> NpyWriter::shape(std::size_t slot) const {
   const ArraySpec& a = kArrays[slot];
   const std::size_t rows = a.rows == Rows::point ? points_ : a.rows == Rows::path ? paths_ : paths_ + 1;
   return a.columns == 1 ? std::vector<std::size_t>{rows} : std::vector<std::size_t>{rows, a.columns};
+}
+
+std::vector<NpyWriter::FileSlot> NpyWriter::file_slots(const fs::path& folder, const OutputInfo& info) {
+  std::vector<FileSlot> slots(slot_count);
+  for (std::size_t s = 0; s < slot_count; ++s) {
+    if ((s == surface_points && !info.with_surface_points) || (s == tangents && !info.with_tangents)) continue;
+    const std::string name = s == messages ? std::string(kMessagesFile) : std::string(kArrays[s].name) + ".npy";
+    slots[s] = {folder / name, s == messages ? 0 : kHeaderBytes};
+  }
+  return slots;
+}
+
+void NpyWriter::finish_written(std::size_t paths, std::size_t points) {
+  paths_ = paths;
+  points_ = points;
+  files_[offsets]->out.seekp(std::streamoff(kHeaderBytes + paths * sizeof(std::int64_t)));
+  finish();
 }
 
 void NpyWriter::finish() {

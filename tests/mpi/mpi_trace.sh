@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # geotrace trace under mpirun (a GEOTRACE_MPI build), against one process of the same binary:
-#   mpi_trace.sh BINARY same NP   every format (json, csv, obj, npy, --summary) byte-identical for
-#                                 NP ranks with --threads 1 and 2, on a closed and an open surface,
-#                                 grids of seeds x directions and --jobs files, with --tangents
+#   mpi_trace.sh BINARY same NP   every format (json, csv, obj, npy, --summary, standard output and
+#                                 /dev/stdout) byte-identical for NP ranks with --threads 1 and 2, on
+#                                 a closed and an open surface, grids of seeds x directions and --jobs
+#                                 files, with --tangents, and a batch of many claims and windows
 #   mpi_trace.sh BINARY errors    bad input and usage errors: one "geotrace:" line, exit 1 or 2, no file,
 #                                 also when only rank 1 finds the error
 #   mpi_trace.sh BINARY killed    kill -9 of one rank mid-run (rank 1, then rank 0): mpirun fails,
@@ -39,7 +40,9 @@ for i in $(seq 0 79); do echo "v:$((i * 5 % 96)) angle:$((i * 23 % 360)) $((i % 
 batches=("icosphere:3 --random-seeds 12 --directions 10 --length 1.7320508 --step 0.0625h"
          "moebius:48,0.3 --random-seeds 10 --directions 8 --length 3"
          "icosphere:3 --jobs $inputs/sphere_jobs.txt --length 1.2 --step 0.0625h --tangents"
-         "moebius:48,0.3 --jobs $inputs/moebius_jobs.txt --tangents")
+         "moebius:48,0.3 --jobs $inputs/moebius_jobs.txt --tangents"
+         # 6000 paths, 0.4 M points: tens of claims and windows per run, OBJ vertex numbers of 1 to 6 digits
+         "icosphere:3 --random-seeds 100 --directions 60 --length 3 --step 0.25h")
 
 same() {
   local np=$1
@@ -64,12 +67,15 @@ same() {
       diff -r one_npy mpi_npy >/dev/null || fail "$tag: npy differs"
       rm -rf mpi.* mpi_*
     done
-    # Standard output, by the straightest method.
+    # Standard output, by the straightest method, and OBJ to /dev/stdout.
     "${mpirun[@]}" -np "$np" "$binary" trace $batch --threads 1 --method straightest >mpi_stdout.json ||
       fail "batch $b, -np $np: stdout"
     "$binary" trace $batch --method straightest >one_stdout.json
     cmp -s one_stdout.json mpi_stdout.json || fail "batch $b, -np $np: standard output differs"
-    rm -rf one.* one_* mpi_stdout.json
+    "${mpirun[@]}" -np "$np" "$binary" trace $batch --threads 1 --quiet --format obj --out /dev/stdout >mpi_stdout.obj ||
+      fail "batch $b, -np $np: /dev/stdout"
+    cmp -s one.obj mpi_stdout.obj || fail "batch $b, -np $np: obj on /dev/stdout differs"
+    rm -rf one.* one_* mpi_stdout.*
   done
   [ -n "$(ls -A)" ] && fail "files left behind: $(ls -A)"
 }

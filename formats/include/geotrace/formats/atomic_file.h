@@ -17,6 +17,8 @@ void write_file_atomically(const std::string& path, const std::function<void(std
 // The temporary name write_file_atomically and AtomicFolder give `path` in the process `pid`:
 // what another process removes when that one is killed (geotrace trace under MPI).
 std::filesystem::path temporary_path(const std::string& path, long pid);
+// The file write_file_atomically replaces for `path`: the one its symbolic links name.
+std::filesystem::path replaced_path(const std::string& path);
 
 // A folder built under a temporary name beside `path` (temp()) and renamed into place by
 // commit(): a failure never leaves a half-written folder at `path`, and a folder that is never

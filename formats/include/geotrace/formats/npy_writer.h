@@ -23,6 +23,7 @@
 // shape). Together they carry everything the JSON output does.
 #pragma once
 
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <span>
@@ -67,6 +68,18 @@ class NpyWriter {
   void write(std::span<const std::string> bytes);
   // The headers with the final shapes and meta.json, then the folder renamed into place.
   void finish();
+
+  // For a writer whose rows are put into the files by others (geotrace trace under MPI: every
+  // rank writes its own at offsets, cli/mpi_trace.cpp): the files a run of `info` has in the
+  // folder `folder` (the temporary), one per buffer (an empty path where the run has no such
+  // file), and where their rows start (after the header)...
+  struct FileSlot {
+    std::filesystem::path path;
+    std::size_t rows_at = 0;
+  };
+  static std::vector<FileSlot> file_slots(const std::filesystem::path& folder, const OutputInfo& info);
+  const AtomicFolder& folder() const { return folder_; }
+  void finish_written(std::size_t paths, std::size_t points);
 
  private:
   struct File;
