@@ -13,7 +13,7 @@ set_target_properties(geotrace_python PROPERTIES OUTPUT_NAME _geotrace LIBRARY_O
                                                  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_link_libraries(geotrace_python PRIVATE geotrace_engine geotrace_formats geotrace_warnings)
 
-set(package_files __init__.py _expmaps.py _model.py _paths.py _tracer.py)
+set(package_files __init__.py _expmaps.py _model.py _npy.py _paths.py _tracer.py dask.py)
 set(copied)
 foreach(f ${package_files})
   add_custom_command(OUTPUT ${package_dir}/${f}

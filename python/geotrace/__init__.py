@@ -10,7 +10,8 @@ exponential map), on a smooth G1 surface of PNG1 patches over the mesh, in C++.
     maps.maps[0]                                             # (vertex ids, uv) around vertex 0
 
 Model, Paths, ExpMaps and GeodesicTracer (potpourri3d's tracing interface) are documented in
-docs/python.md. Bad input raises InputError or TopologyError, both ValueError.
+docs/python.md. Bad input raises InputError or TopologyError, both ValueError. geotrace.dask,
+imported on its own, traces one batch on the workers of a Dask cluster.
 """
 from ._geotrace import InputError, TopologyError, __version__
 from ._expmaps import ExpMaps

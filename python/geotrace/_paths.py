@@ -75,6 +75,8 @@ class Paths:
         self.lengths = arrays["path_length"]
         names = np.array(arrays["termination_names"])
         self.termination = names[arrays["termination_code"]]
+        # The codes and their names as the library numbers them, for the npy folders (_npy.py).
+        self._termination_code, self._termination_names = arrays["termination_code"], list(arrays["termination_names"])
         self.message = list(arrays["message"])
         self.mesh, self.method = arrays["mesh"], arrays["method"]
         self.length = arrays["length"] if arrays["length"] is not None else self.lengths
