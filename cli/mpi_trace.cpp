@@ -376,7 +376,8 @@ class Counter {
 
 // What a rank spent and exchanged, for kStatsVariable (gathered on rank 0 at the end).
 struct Stats {
-  double coordination_s = 0.0;  // processor time claiming, summing windows, placing claims
+  double claim_s = 0.0;         // processor time in claims (MPI_Fetch_and_op)
+  double coordination_s = 0.0;  // in summing windows, testing them, placing claims (and writing)
   double write_s = 0.0;         // processor time in MPI_File_write_at of its own claims
   double waited_s = 0.0;        // wall time asleep waiting for other ranks
   double claims = 0.0, windows = 0.0, received_bytes = 0.0;
@@ -412,7 +413,7 @@ class Shard {
       const std::uint64_t size = claim_size();
       Counter::Claim c;
       {
-        const CpuTimer timer(stats_.coordination_s);
+        const CpuTimer timer(stats_.claim_s);
         c = counter_.claim(size);
       }
       ++stats_.claims;
@@ -468,9 +469,17 @@ class Shard {
     // Tested now and then: MPI_Test moves the sums on (Open MPI progresses nonblocking
     // collectives inside MPI calls), but a test per chunk cost more than the sums themselves.
     const auto now = std::chrono::steady_clock::now();
-    if (!pending_.empty() && now - last_test_ >= kTestInterval) {
+    if (now - last_test_ >= kTestInterval) {
       last_test_ = now;
-      progress();
+      if (!pending_.empty()) {
+        progress();
+      } else {
+        // Nothing to test: a call into MPI anyway, so that where the counter's atomics are done
+        // in software (Open MPI's osc/pt2pt, networks without remote atomics) rank 0 serves the
+        // others' claims while it traces.
+        int flag = 0;
+        MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, counts_comm_, &flag, MPI_STATUS_IGNORE);
+      }
     }
   }
 
@@ -716,10 +725,11 @@ class Shard {
 // time beside the other ranks' (per rank: claims, coordination and write processor seconds,
 // seconds asleep).
 void print_stats(const Stats& mine, std::size_t paths) {
-  constexpr int kFields = 6;
-  // Coordination's processor time includes the writes made while placing a window: not counted.
-  const double row[kFields] = {mine.claims, mine.windows, mine.received_bytes, mine.coordination_s - mine.write_s,
-                               mine.write_s, mine.waited_s};
+  constexpr int kFields = 7;
+  // The writes made while placing a window are not coordination.
+  const double coordination = mine.claim_s + mine.coordination_s - mine.write_s;
+  const double row[kFields] = {mine.claims,  mine.windows, mine.received_bytes, coordination,
+                               mine.claim_s, mine.write_s, mine.waited_s};
   std::vector<double> all(mpi::is_root() ? std::size_t(kFields * mpi::size()) : 0);
   MPI_Gather(row, kFields, MPI_DOUBLE, all.data(), kFields, MPI_DOUBLE, 0, MPI_COMM_WORLD);
   if (!mpi::is_root() || !std::getenv(kStatsVariable)) return;
@@ -729,15 +739,16 @@ void print_stats(const Stats& mine, std::size_t paths) {
     const double* f = &all[std::size_t(r * kFields)];
     claims += f[0];
     char text[160];
-    std::snprintf(text, sizeof text, "%s%.0f/%.6f/%.6f/%.6f", r > 0 ? "," : "", f[0], f[3], f[4], f[5]);
+    std::snprintf(text, sizeof text, "%s%.0f/%.6f/%.6f/%.6f", r > 0 ? "," : "", f[0], f[3], f[5], f[6]);
     per_rank += text;
   }
   // Rank 0 received the windows' sums and the gather of these rows.
   const double received = mine.received_bytes + double(all.size() * sizeof(double));
   std::fprintf(stderr,
                "geotrace: mpi: ranks %d paths %zu claims %.0f windows %.0f bytes_to_rank0 %.0f rank0_coordination_s "
-               "%.6f rank0_write_s %.6f per_rank claims/coordination_s/write_s/waited_s %s\n",
-               mpi::size(), paths, claims, mine.windows, received, row[3], mine.write_s, per_rank.c_str());
+               "%.6f rank0_claim_s %.6f rank0_write_s %.6f per_rank claims/coordination_s/write_s/waited_s %s\n",
+               mpi::size(), paths, claims, mine.windows, received, coordination, mine.claim_s, mine.write_s,
+               per_rank.c_str());
 }
 
 // Calls `work`; an exception from it ends the job (fail_run) where it is thrown, before the stack
