@@ -6,8 +6,8 @@
 #                                 files, with --tangents, and a batch of many claims and windows
 #   mpi_trace.sh BINARY errors    bad input and usage errors: one "geotrace:" line, exit 1 or 2, no file,
 #                                 also when only rank 1 finds the error
-#   mpi_trace.sh BINARY killed    kill -9 of one rank mid-run (rank 1, then rank 0): mpirun fails,
-#                                 no output and no temporary file left
+#   mpi_trace.sh BINARY killed    kill -9 of one rank mid-run (rank 1, then rank 0; files, the npy
+#                                 folder, standard output): mpirun fails, no output and no temporary left
 set -uo pipefail
 binary=$(realpath "$1")
 mode=$2
@@ -134,11 +134,13 @@ errors() {
   unreadable_on_rank_1 jobs "v:1 angle:30"
 }
 
-# kill -9 of rank $1 once the batch is under way.
+# kill -9 of rank $1 once the batch is under way; the rest of the arguments are the outputs
+# (standard output goes through a temporary in the current folder).
 kill_rank() {
   local victim=$1
+  shift
   "${mpirun[@]}" -np 2 "$binary" trace icosphere:3 --random-seeds 100 --directions 60 --length 1.7320508 \
-    --step 0.0625h --threads 1 --out big.obj --summary big.csv 2>/dev/null &
+    --step 0.0625h --threads 1 "$@" 2>/dev/null >/dev/null &
   local launcher=$! killed=""
   for _ in $(seq 100); do  # until both ranks have started writing (at most 10 s)
     [ -n "$(ls -A)" ] && break
@@ -157,8 +159,10 @@ kill_rank() {
 }
 
 killed() {
-  kill_rank 1
-  kill_rank 0
+  kill_rank 1 --out big.obj --summary big.csv
+  kill_rank 0 --out big.obj --summary big.csv
+  kill_rank 1 --format npy --out big_npy
+  kill_rank 1 --format obj
 }
 
 case $mode in
