@@ -58,7 +58,7 @@ struct Config {
   std::string shared = test::shared_mesh_folder();
   std::size_t table1_seeds = 100, table1_directions = 60;
   int timing_runs = 2;                 // one-thread times: the faster of two runs
-  std::size_t deviation_stride = 3;    // deviation on every third direction (20 of 60), see README
+  std::size_t deviation_stride = 3;    // deviation on every third direction (20 of 60): bench/README.md, "Workloads"
   std::size_t step_error_stride = 30;  // the h/128 comparison on every 30th direction (2 of 60)
   std::size_t fig8_seeds = 100, fig8_directions = 6;
   std::vector<std::string> fig8_meshes = {

@@ -125,11 +125,12 @@ class PathSinks {
     std::ostream* summary = nullptr;
   };
 
+  // drawn: with --render, the polylines of the paths of seeds below drawn_seeds (0: all).
   PathSinks(Targets to, OutputFormat format, const OutputInfo& info, std::vector<RenderPath>* drawn,
-            double draw_tolerance, Progress& progress)
+            std::size_t drawn_seeds, double draw_tolerance, Progress& progress)
       : to_(to), formatter_(format == OutputFormat::npy ? OutputFormat::json : format, info),
-        summary_slot_(to.arrays ? to.arrays->buffers() : 1), drawn_(drawn), draw_tolerance_(draw_tolerance),
-        progress_(progress) {
+        summary_slot_(to.arrays ? to.arrays->buffers() : 1), drawn_(drawn), drawn_seeds_(drawn_seeds),
+        draw_tolerance_(draw_tolerance), progress_(progress) {
     if (to_.points) *to_.points << formatter_.head();
     if (to_.summary) *to_.summary << SummaryFormatter::head();
   }
@@ -164,6 +165,7 @@ class PathSinks {
     if (to_.summary) put(*to_.summary, chunk.bytes[summary_slot_]);
     if (drawn_)
       for (std::size_t i = 0; i < chunk.paths.size(); ++i) {
+        if (drawn_seeds_ > 0 && chunk.jobs[i].seed >= drawn_seeds_) continue;
         RenderPath& p = drawn_->emplace_back(RenderPath{{}, chunk.jobs[i].seed, chunk.jobs[i].direction_index, 0});
         p.points.reserve(chunk.paths[i].points.size());
         for (const PathPoint& q : chunk.paths[i].points) p.points.push_back(q.xyz);
@@ -177,6 +179,7 @@ class PathSinks {
   PathFormatter formatter_;   // the text formats' (unused for npy)
   std::size_t summary_slot_;  // the summary's buffer, after the points'
   std::vector<RenderPath>* drawn_;
+  std::size_t drawn_seeds_;
   double draw_tolerance_;
   Progress& progress_;
 };
@@ -241,7 +244,7 @@ class TraceCommand : public Command {
   int threads_ = 0;
   bool no_progress_ = false, quiet_ = false, tangents_ = false;
   std::string render_, render_color_by_ = "direction", render_tube_radius_ = "1.5px", render_view_;
-  int render_width_ = 1200, render_height_ = 800, render_samples_ = 4;
+  int render_width_ = 1200, render_height_ = 800, render_samples_ = 4, render_seeds_ = 0;
 };
 
 void TraceCommand::add_seed_options(CLI::App& trace) {
@@ -290,6 +293,10 @@ void TraceCommand::add_output_options(CLI::App& trace) {
       ->capture_default_str()
       ->check(CLI::IsMember(names_of({ColorBy::direction, ColorBy::seed})));
   trace.add_option("--render-view", render_view_, "--render: automatic camera looking from direction X,Y,Z");
+  trace.add_option("--render-seeds", render_seeds_,
+                   "--render: draw only the paths of the first K seeds (every path is still written; 0: draw all)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   trace.add_option("--render-tube-radius", render_tube_radius_,
                    "--render: path radius, absolute, a multiple of h (0.2h) or pixels (1.5px)")
       ->capture_default_str();
@@ -408,7 +415,8 @@ void TraceCommand::write(const Model& model, std::size_t count, const std::funct
   std::optional<NpyWriter> arrays;  // made before tracing: a bad --out fails at once
   if (format == OutputFormat::npy) arrays.emplace(out_, info);
   const auto trace_into = [&](std::ostream* points, std::ostream* summary) {
-    PathSinks sinks({points, arrays ? &*arrays : nullptr, summary}, format, info, drawing ? &drawn : nullptr, tolerance,
+    PathSinks sinks({points, arrays ? &*arrays : nullptr, summary}, format, info, drawing ? &drawn : nullptr,
+                    std::size_t(render_seeds_), tolerance,
                     progress);
     trace_batch(model, count, job, options, sinks.output());
     sinks.finish();

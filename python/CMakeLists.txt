@@ -13,7 +13,8 @@ set_target_properties(geotrace_python PROPERTIES OUTPUT_NAME _geotrace LIBRARY_O
                                                  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_link_libraries(geotrace_python PRIVATE geotrace_engine geotrace_formats geotrace_warnings)
 
-set(package_files __init__.py _expmaps.py _model.py _npy.py _paths.py _tracer.py dask.py)
+set(package_files __init__.py _expmaps.py _model.py _npy.py _paths.py _tracer.py dask.py
+                  __init__.pyi dask.pyi py.typed)  # the type stubs (PEP 561)
 set(copied)
 foreach(f ${package_files})
   add_custom_command(OUTPUT ${package_dir}/${f}
@@ -59,6 +60,15 @@ if(GEOTRACE_BUILD_TESTS)
                COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/readme_blocks.py ${PROJECT_SOURCE_DIR}/README.md
                        ${PROJECT_BINARY_DIR})
       set_tests_properties(readme_code_blocks PROPERTIES RUN_SERIAL ON)
+      # The same for each page of docs/ with code blocks (skipped, exit 77, should the script leave
+      # every block of a page out); docs/mpi.md's run in the MPI build (tests/CMakeLists.txt).
+      foreach(page cli formats python benchmarks)
+        add_test(NAME docs_blocks_${page}
+                 COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/readme_blocks.py
+                         ${PROJECT_SOURCE_DIR}/docs/${page}.md ${PROJECT_BINARY_DIR})
+        set_tests_properties(docs_blocks_${page} PROPERTIES RUN_SERIAL ON SKIP_RETURN_CODE 77
+                             ENVIRONMENT "GEOTRACE_SHARED_MESHES=${GEOTRACE_SHARED_MESHES}")
+      endforeach()
     endif()
   endif()
 endif()

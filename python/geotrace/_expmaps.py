@@ -3,7 +3,8 @@ import numpy as np
 
 
 class _SeedMaps:
-    """maps[i] -> (vertex ids, uv) of seed i: views into the batch's columns."""
+    """ExpMaps.maps: maps[i] is (vertex ids uint32 (q,), uv float64 (q, 2)) of seed i, views
+    into the batch's columns; len() is S, negative indices count from the end."""
 
     def __init__(self, maps):
         self._maps = maps
@@ -39,9 +40,11 @@ class ExpMaps:
     ray_count int64 (S,)       rays traced from the seed (the automatic count bisects where
                                neighbouring rays spread apart)
 
-    and radius, rays (the count asked for, or the automatic count before bisection), method,
-    seeds (each as a seed string). len() is S; maps[i] is
-    (vertex ids, uv) of seed i; coo() the (row, col, u, v) arrays of a sparse matrix.
+    and radius (float, mesh units), rays (int: the count asked for, or the automatic count
+    before bisection), method (str), seeds (list of S str, each seed as a seed string). theta is
+    measured counter-clockwise from the reference direction of Model.trace's angles (e_u).
+    len() is S; maps[i] is (vertex ids, uv) of seed i; coo() the (row, col, u, v) arrays of a
+    sparse matrix. ExpMaps(arrays) is built by Model.expmaps from the extension's dict.
     """
 
     def __init__(self, arrays):
@@ -58,6 +61,7 @@ class ExpMaps:
         self.maps = _SeedMaps(self)
 
     def __len__(self):
+        """S, the number of seeds."""
         return len(self.offsets) - 1
 
     def coo(self):

@@ -11,7 +11,17 @@ _FRAMES = ("start_tangent", "start_normal", "end_tangent", "end_normal")
 
 
 class Path:
-    """One path of a Paths: its point rows (views into the batch's arrays) and its values."""
+    """One path of a Paths, paths[i]: its p point rows (views into the batch's arrays) and its
+    row of the per-path values, with the names and meanings of Paths' (help(geotrace.Paths)).
+
+    Per point: points, surface_points, bary, and with tangents=True tangents, float64 (p, 3);
+    faces int64 (p,); crossing bool (p,); tangents None without tangents=True.
+    Its values: seed, direction, steps, fallback_steps, end_surface_face (numpy int64);
+    length_mesh, length_surface (numpy float64, mesh units); direction_xyz, start_tangent,
+    start_normal, end_tangent, end_normal, end_surface_bary (float64 (3,)); length (float, the
+    arc length asked for); termination (str: "length", "boundary", "max_steps" or
+    "degenerate"); message (str, why for a degenerate path, else ""); index (int, i).
+    """
 
     def __init__(self, paths, i):
         rows = slice(int(paths.offsets[i]), int(paths.offsets[i + 1]))
@@ -27,15 +37,20 @@ class Path:
 
     def curve(self):
         """The M-hat curve: the surface points of the method's steps, without the crossing rows
-        (whose surface point is the patch at the flat point's face coordinates, off the curve)."""
+        (whose surface point is the patch at the flat point's face coordinates, off the curve).
+        Returns a (q, 3) float64 array, q <= len(self)."""
         return self.surface_points[~self.crossing]
 
     def transport(self, vector):
-        """A (3,) vector of the start's tangent plane carried to the end (see Paths.transport)."""
+        """A vector at the start carried to the end along the path (see Paths.transport).
+
+        vector: a (3,) float vector, components in 3D (mesh axes).
+        Returns a (3,) float64 vector."""
         frames = [getattr(self, name)[None] for name in _FRAMES]
         return _geotrace.transport(*frames, np.asarray(vector, dtype=float).reshape(1, -1))[0]
 
     def __len__(self):
+        """p, the path's number of point rows."""
         return len(self.points)
 
     def __repr__(self):
@@ -43,18 +58,38 @@ class Path:
 
 
 class Paths:
-    """The paths of one Model.trace call, path after path (seed-major, or pair after pair).
+    """The paths of one Model.trace call, path after path (seed-major, or pair after pair):
+    n paths of P points in all, as numpy columns. The values equal `geotrace trace`'s JSON.
+    Lengths are in mesh units; every vector is 3D, in the mesh's axes.
 
-    Per point (P rows, path i is rows offsets[i]:offsets[i + 1]): points (P, 3) on the mesh M,
-    surface_points (P, 3) on M-hat, faces (P,), bary (P, 3) in each face's corner order,
-    crossing (P,) bool: an inserted edge or vertex crossing; tangents (P, 3) the unit tangent at
-    each point with tangents=True, else None. Per path (n rows): offsets (n + 1,), termination
-    (str: length, boundary, max_steps, degenerate), length_mesh, length_surface, steps,
-    fallback_steps, seed and direction (indices), direction_xyz (n, 3) the unit tangent asked for
-    (in M-hat's tangent plane), lengths (n,) the arc length asked for, message (why, for
-    degenerate paths), and the frames: start_tangent, start_normal, end_tangent, end_normal
-    (n, 3), end_surface_face (n,), end_surface_bary (n, 3), the end as a start point. The values
-    equal `geotrace trace`'s JSON.
+    Per point (P rows, path i is rows offsets[i]:offsets[i + 1]):
+    points          float64 (P, 3)  the point on the mesh M
+    surface_points  float64 (P, 3)  the point on the smooth surface M-hat
+    faces           int64 (P,)      its face
+    bary            float64 (P, 3)  its barycentrics, in the face's corner order
+    crossing        bool (P,)       an inserted edge or vertex crossing, not a step of the method
+    tangents        float64 (P, 3)  the unit tangent at each point with tangents=True, else None
+
+    Per path (n rows):
+    offsets         int64 (n + 1,)  path i's point rows are offsets[i]:offsets[i + 1]
+    seed, direction int64 (n,)      its seed's index and its direction's for that seed (with
+                                    pairs=True both i)
+    direction_xyz   float64 (n, 3)  the unit tangent asked for (in M-hat's tangent plane)
+    lengths         float64 (n,)    the arc length asked for
+    termination     str (n,)        how it ended: "length", "boundary", "max_steps", "degenerate"
+    message         list of n str   why, for degenerate paths ("" for the others)
+    length_mesh     float64 (n,)    the length of the polyline on M
+    length_surface  float64 (n,)    the arc length travelled on M-hat
+    steps           int64 (n,)      integration steps (png1) or faces crossed (straightest)
+    fallback_steps  int64 (n,)      png1 steps taken as a walk along the tangent
+    start_tangent, start_normal, end_tangent, end_normal
+                    float64 (n, 3)  the unit frames at the two ends (docs/mathematics.md §4.7)
+    end_surface_face  int64 (n,)    the end as a start point: its face
+    end_surface_bary  float64 (n, 3)  and its barycentrics
+
+    The batch's arguments: mesh (str, the file or "arrays"), method (str), length (the argument:
+    a float, or with a length array lengths), step (float, the fixed step's length, or "auto"),
+    tolerance (float, the automatic steps' tolerance in mesh units, else None).
 
     start_tangent is the direction the path set off in: direction_xyz for png1, the direction
     in the start face's plane for straightest. The normals are those of the surface the method
@@ -62,10 +97,14 @@ class Paths:
     along the path: across the seam of a non-orientable mesh it may be opposite to the stored
     normals' side. A path that ends at the boundary or degenerates has the end state of its last
     point. end_surface_face and end_surface_bary name the end of the traced curve (png1: the M-hat
-    point), not the last row of points (its foot on M): the start that continues the path.
+    point), not the last row of points (its foot on M): the start that continues the path,
+    m.trace((p.end_surface_face, p.end_surface_bary), L, directions=p.end_tangent, pairs=True).
 
     A crossing row carries the patch point at the flat point's face coordinates, not a point of
     the M-hat curve: plot curve(i), not every surface_points row.
+
+    len(paths) is n; paths[i] is a Path; iterating gives the paths in order as Path. Paths(arrays) is
+    built by Model.trace and geotrace.dask.read_shards from the extension's dict of columns.
     """
 
     def __init__(self, arrays):
@@ -83,9 +122,11 @@ class Paths:
         self.step, self.tolerance = arrays["step"], arrays["tolerance"]
 
     def __len__(self):
+        """n, the number of paths."""
         return len(self.offsets) - 1
 
     def __getitem__(self, i):
+        """Path i (an int, negative from the end), a Path of views; IndexError out of range."""
         if not isinstance(i, (int, np.integer)):
             raise TypeError("Paths index must be an integer")
         n = len(self)
@@ -96,14 +137,15 @@ class Paths:
         return Path(self, int(i))
 
     def __iter__(self):
+        """The paths in order, as Path objects."""
         return (Path(self, i) for i in range(len(self)))
 
     def curve(self, i):
-        """Path i's M-hat curve (see Path.curve)."""
+        """Path i's M-hat curve, a (q, 3) float64 array (see Path.curve)."""
         return self[i].curve()
 
     def transport(self, vectors):
-        """Vectors of the start tangent planes, (n, 3), one per path, carried to the ends: row i's
+        """Vectors at the starts, (n, 3) floats, one per path, carried to the ends: row i's
         components in path i's start frame (start_tangent, start_normal x start_tangent,
         start_normal) put on its end frame (end_tangent, end_normal x end_tangent, end_normal),
         the C++ geotrace::transport. Along a geodesic this is parallel transport: a tangent vector

@@ -46,10 +46,10 @@ _OURS = re.compile(r"shards\.json(\.tmp\d+)?|shard-\d+|\.shard-\d+\.tmp\d+(\.old
 
 
 class Shards:
-    """What trace_sharded wrote. out: the folder; folders: the shard folders in path order (each
-    an npy folder numpy reads alone); paths, points: the batch's counts; loads: {worker address:
-    how many times that worker process has loaded this model} (1 once it has: later shards and
-    calls reuse it)."""
+    """What trace_sharded wrote. out: the folder (str, absolute); folders: the shard folders in
+    path order (list of str, each an npy folder numpy reads alone); paths, points: the batch's
+    counts (int); loads: {worker address: how many times that worker process has loaded this
+    model} (dict of str to int; 1 once it has: later shards and calls reuse it)."""
 
     def __init__(self, out, folders, paths, points, loads):
         self.out, self.folders, self.paths, self.points, self.loads = out, folders, paths, points, loads
@@ -265,20 +265,21 @@ def trace_sharded(client, path, seeds, length, out, shards=None, **options):
     layout of `geotrace trace --format npy`, with Paths' start frames and lengths) and the index
     shards.json, written last. Returns Shards; read_shards(out) is the batch as one Paths.
 
-    path: the mesh file, opened by every worker (a relative path from each worker's working
-    directory; Paths.mesh is it as given). seeds, length: as Model.trace takes them. options:
-    the keywords of Model.load (normals, normalize, ...) and of Model.trace (directions,
-    n_directions, angles, step, method, threads, tolerance, adaptive, projection, pairs,
-    tangents), with their defaults there; threads counts per worker task (0: all cores of its
-    machine). shards: how many (None: 4 per worker thread of the cluster), at most one per seed
-    (per pair): contiguous runs of seeds in path order. A batch that cannot be cut between seeds
-    (one seed, or a count of lengths or paired directions that does not fit) is one shard, so
-    that Model.trace's checks judge it.
+    path: the mesh file (str or os.PathLike), opened by every worker (a relative path from each
+    worker's working directory; Paths.mesh is it as given). seeds, length: as Model.trace takes
+    them. options: the keywords of Model.load (normals, normalize, ...) and of Model.trace
+    (directions, n_directions, angles, step, method, threads, tolerance, adaptive, projection,
+    pairs, tangents), with their defaults there; threads counts per worker task (0: all cores of
+    its machine). shards: how many, a positive int (None: 4 per worker thread of the cluster),
+    at most one per seed (per pair): contiguous runs of seeds in path order. A batch that cannot
+    be cut between seeds (one seed, or a count of lengths or paired directions that does not
+    fit) is one shard, so that Model.trace's checks judge it.
 
-    out: made if missing; a previous output of trace_sharded is replaced, a folder of other files
-    is refused. Every worker must see it (one machine, or a shared file system). Bad input raises
-    the library's InputError (a ValueError) here, with the shard and its seeds named when there
-    are several; the shards not yet begun are cancelled and shards.json is not written.
+    out: a folder (str or os.PathLike), made if missing; a previous output of trace_sharded is
+    replaced, a folder of other files is refused. Every worker must see it (one machine, or a
+    shared file system). Bad input raises the library's InputError (a ValueError) here, with the
+    shard and its seeds named when there are several; the shards not yet begun are cancelled and
+    shards.json is not written. Another keyword in options is a TypeError.
     """
     load_options, trace_options = _split_options(options)
     cuts = _cuts(seeds, length, trace_options)
@@ -301,9 +302,10 @@ def trace_sharded(client, path, seeds, length, out, shards=None, **options):
 
 
 def read_shards(out):
-    """The batch trace_sharded wrote in `out` as one Paths: the shards' rows one after the other,
-    offsets counted on, equal bit for bit to one Model.trace call over the batch. InputError when
-    `out` has no shards.json (not written by trace_sharded, or a run that failed)."""
+    """The batch trace_sharded wrote in `out` (a folder: str or os.PathLike) as one Paths: the
+    shards' rows one after the other, offsets counted on, equal bit for bit to one Model.trace
+    call over the batch. InputError when `out` has no shards.json (not written by
+    trace_sharded, or a run that failed)."""
     try:
         with open(os.path.join(out, INDEX)) as f:
             index = json.load(f)

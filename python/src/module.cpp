@@ -411,6 +411,13 @@ PYBIND11_MODULE(_geotrace, m) {
   static py::exception<geotrace::TopologyError> topology_error(m, "TopologyError", PyExc_ValueError);
   input_error.attr("__module__") = "geotrace";
   topology_error.attr("__module__") = "geotrace";
+  // The same text as in geotrace/__init__.pyi (python/tests/test_stubs.py compares them).
+  input_error.attr("__doc__") =
+      "Bad input to geotrace: a file, an array, a seed, a length or an option. The one-line\n"
+      "message names the argument and the element at fault. A ValueError.";
+  topology_error.attr("__doc__") =
+      "A mesh geotrace cannot build: non-manifold edges or vertices (split_nonmanifold=True\n"
+      "splits the vertices). A ValueError.";
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);

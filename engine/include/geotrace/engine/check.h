@@ -1,7 +1,7 @@
 // The path contract, checked in one place: what every path trace() returns must satisfy,
 // whatever the mesh. The tests, the fuzz targets and bench_robust all call check_path().
 //
-// The contract (path.h, README "Output"):
+// The contract (path.h, docs/formats.md, "Paths out"):
 //   ending      one of the four Terminations; degenerate only with a message (and, unless
 //               allowed, not at all: on valid input every step is found or walked); length:
 //               exactly the requested length; boundary: the last point on a boundary edge or a
