@@ -32,7 +32,8 @@ target_link_libraries(geotrace_tests PRIVATE geotrace_engine geotrace_formats ge
                       nlohmann_json::nlohmann_json doctest::doctest geotrace_warnings)
 target_compile_definitions(geotrace_tests PRIVATE
   GEOTRACE_BINARY="$<TARGET_FILE:geotrace>"
-  GEOTRACE_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz")
+  GEOTRACE_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz"
+  GEOTRACE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(geotrace_tests geotrace)
 # A case that needs the shared mesh folder and finds none prints "SKIPPED: <why>" and returns
 # (support.h, skip_without_shared_meshes): ctest counts it as skipped, not passed. A ctest test
@@ -52,6 +53,10 @@ if(GEOTRACE_MPI)
   endforeach()
   add_test(NAME mpi_trace_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_trace.sh $<TARGET_FILE:geotrace> errors)
   add_test(NAME mpi_trace_killed_rank COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_trace.sh $<TARGET_FILE:geotrace> killed)
-  set_tests_properties(mpi_trace_same_bytes_np2 mpi_trace_same_bytes_np3 mpi_trace_same_bytes_np8 mpi_trace_bad_input mpi_trace_killed_rank
-                       PROPERTIES LABELS mpi RUN_SERIAL ON)
+  # docs/mpi.md's code blocks as a user pastes them, this build standing for build-mpi/.
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME docs_blocks_mpi COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/readme_blocks.py
+                                        ${PROJECT_SOURCE_DIR}/docs/mpi.md ${PROJECT_BINARY_DIR} --mpi)
+  set_tests_properties(mpi_trace_same_bytes_np2 mpi_trace_same_bytes_np3 mpi_trace_same_bytes_np8 mpi_trace_bad_input
+                       mpi_trace_killed_rank docs_blocks_mpi PROPERTIES LABELS mpi RUN_SERIAL ON)
 endif()

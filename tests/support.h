@@ -14,6 +14,14 @@ namespace geotrace::test {
 // "SKIPPED: <why>", which ctest reads as a skip (tests/CMakeLists.txt), and returns true; with
 // GEOTRACE_REQUIRE_SHARED=1 set the missing folder fails the test case instead.
 bool skip_without_shared_meshes();
+// Path of a mesh bundled with the tests (tests/data): copies of shared meshes whose licenses allow
+// it (the notes beside them), for the tests that need their shape in every clone: hand_lowres.obj
+// (open: the wrist cut), moebius.obj (a real quad Moebius strip), wingnut.obj (creases, 0.6 degree
+// triangles, wild fitted normals), bob_small.ply (binary PLY, genus 1).
+std::string test_mesh(const std::string& name);
+// A Moebius strip of `rows` rows of quads across its width 2 w, `n` columns around a unit circle,
+// the last column joined to the first upside down: (rows + 1) n vertices, 2 rows n triangles.
+TriangleSoup moebius_strip(int n, int rows, double w);
 // Writes `content` to a fresh file under the test temp folder and returns its path.
 std::string write_temp(const std::string& name, const std::string& content);
 // A fresh, empty temp folder.

@@ -356,25 +356,25 @@ TEST_CASE(
   check_closest_against_brute_force(sphere, scene, points);
 }
 
-TEST_CASE("TriangleScene::closest_point equals brute force on the bunny, near and far") {
-  if (geotrace::test::skip_without_shared_meshes()) return;
-  const Soup bunny = read_obj_vf(geotrace::test::shared_mesh("bunny.obj"));
-  REQUIRE(bunny.triangles.size() == 6598);
-  const TriangleScene scene(bunny.positions, bunny.triangles);
+TEST_CASE("TriangleScene::closest_point equals brute force on spot, near and far") {
+  // Spot (bundled, 1654 faces) spans about the same box as the shared bunny it replaces.
+  const Soup spot = read_obj_vf(geotrace::test::bundled_mesh("spot_low_resolution.obj"));
+  REQUIRE(spot.triangles.size() == 1654);
+  const TriangleScene scene(spot.positions, spot.triangles);
   Random random(13);
   std::vector<Vec3> points;
   for (int i = 0; i < 800; ++i)
-    points.push_back(bunny.positions[random.index(bunny.positions.size())] +
+    points.push_back(spot.positions[random.index(spot.positions.size())] +
                      random.direction() * std::pow(10.0, random.uniform(-6, -1)));
   for (int i = 0; i < 800; ++i) points.push_back(random.in_box(1.5));
   for (int i = 0; i < 400; ++i)
     points.push_back(random.direction() * std::pow(10.0, random.uniform(1, 3)));
   for (std::size_t i = 0; i < 200; ++i) {  // some exactly on the surface
     const double u = random.uniform(0, 1), v = random.uniform(0, 1 - u);
-    points[i] = from_bary(corners(bunny, std::uint32_t(random.index(bunny.triangles.size()))),
+    points[i] = from_bary(corners(spot, std::uint32_t(random.index(spot.triangles.size()))),
                           {1 - u - v, u, v});
   }
-  check_closest_against_brute_force(bunny, scene, points);
+  check_closest_against_brute_force(spot, scene, points);
 }
 
 TEST_CASE(
@@ -592,32 +592,30 @@ TEST_CASE("TriangleScene::intersect respects tmin and tmax and misses rays point
   }
 }
 
-TEST_CASE("TriangleScene::intersect matches a brute-force ray oracle on the bunny") {
-  if (geotrace::test::skip_without_shared_meshes()) return;
-  const Soup bunny = read_obj_vf(geotrace::test::shared_mesh("bunny.obj"));
-  const TriangleScene scene(bunny.positions, bunny.triangles);
+TEST_CASE("TriangleScene::intersect matches a brute-force ray oracle on spot") {
+  const Soup spot = read_obj_vf(geotrace::test::bundled_mesh("spot_low_resolution.obj"));
+  const TriangleScene scene(spot.positions, spot.triangles);
   Random random(29);
   int hits = 0;
   for (int i = 0; i < 2000; ++i) {
     const Vec3 origin = random.direction() * 3.0;
     const Vec3 dir = random.in_box(0.6) - origin;
     const auto hit = scene.intersect(origin, dir, 0.0, kInf);
-    const auto oracle = brute_ray(bunny, origin, dir, 0.0, kInf);
+    const auto oracle = brute_ray(spot, origin, dir, 0.0, kInf);
     REQUIRE(hit.has_value() == oracle.has_value());
     if (!hit) continue;
     ++hits;
     CHECK(std::abs(hit->t - oracle->second) <= 1e-12 * oracle->second);
     if (hit->face != oracle->first)
-      CHECK(ray_triangle(origin, dir, corners(bunny, hit->face), 1e-9));
+      CHECK(ray_triangle(origin, dir, corners(spot, hit->face), 1e-9));
     CHECK(bary_min(hit->bary) >= 0.0);
   }
-  CHECK(hits > 500);
+  CHECK(hits > 500);  // measured 1233 on spot: most rays meet the oracle on a hit
 }
 
 TEST_CASE("TriangleScene queries from many threads equal the sequential answers") {
-  if (geotrace::test::skip_without_shared_meshes()) return;
-  const Soup bunny = read_obj_vf(geotrace::test::shared_mesh("bunny.obj"));
-  const TriangleScene scene(bunny.positions, bunny.triangles);
+  const Soup spot = read_obj_vf(geotrace::test::bundled_mesh("spot_low_resolution.obj"));
+  const TriangleScene scene(spot.positions, spot.triangles);
   Random random(31);
   std::vector<Vec3> points(20000);
   for (auto& p : points) p = random.in_box(1.5);

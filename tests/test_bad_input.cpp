@@ -69,6 +69,10 @@ void check_api(const std::string& what, F&& f, const std::string& needle) {
 
 using test::obj_text;
 
+// The unit icosphere the program generates for this name (mesh/generated.h): 642 vertices, 1280
+// faces, exact normals. The command line and load_model take the name as they take a file.
+const std::string sphere = "icosphere:3";
+
 const std::string triangle_obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
 const std::string ply_header_ascii =
     "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
@@ -217,8 +221,9 @@ TEST_CASE("bad input: non-manifold edges and vertices exit 1 naming the vertices
 }
 
 TEST_CASE("bad input: --normals file on a mesh without (complete) normals exits 1") {
-  if (test::skip_without_shared_meshes()) return;
-  const std::string none = test::shared_mesh("spot_triangulated.obj");
+  TriangleSoup bare = make_icosphere(2);
+  bare.corner_normals.clear();
+  const std::string none = test::write_temp("bare.obj", obj_text(bare));
   const std::string partial = test::write_temp("partial.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvn 0 0 1\n"
                                                               "f 1//1 2//1 3//1\nf 2 4 3\n");
   check_cli("info " + none + " --normals file", 1, "--normals file, but the file has no normals");
@@ -237,8 +242,7 @@ TEST_CASE("bad input: --normals file on a mesh without (complete) normals exits 
 }
 
 TEST_CASE("bad input: seeds out of range, negative, unused or malformed exit 1") {
-  if (test::skip_without_shared_meshes()) return;
-  const std::string mesh = test::shared_mesh("sphere.obj");  // 642 vertices, 1280 faces
+  const std::string mesh = sphere;
   const std::vector<std::pair<std::string, std::string>> seeds{
       {"v:642", "vertex 642 out of range (the mesh has 642 vertices)"},
       {"v:-1", "vertex -1 out of range"},
@@ -288,8 +292,7 @@ TEST_CASE("bad input: seeds out of range, negative, unused or malformed exit 1")
 }
 
 TEST_CASE("bad input: barycentrics negative, not finite or not summing to 1 exit 1") {
-  if (test::skip_without_shared_meshes()) return;
-  const std::string mesh = test::shared_mesh("sphere.obj");
+  const std::string mesh = sphere;
   const Model model = load_model(mesh);
   for (const auto& [seed, needle] : std::vector<std::pair<std::string, std::string>>{
            {"f:0:-0.5,0.5,1", "barycentric coordinates must not be negative"},
@@ -356,8 +359,7 @@ TEST_CASE("bad input: directions zero, not finite, malformed or along the normal
 }
 
 TEST_CASE("bad input: length <= 0 or not finite, step <= 0, or too many steps exit 1") {
-  if (test::skip_without_shared_meshes()) return;
-  const std::string mesh = test::shared_mesh("sphere.obj");
+  const std::string mesh = sphere;
   const auto t = [&](const std::string& rest) { return "trace " + mesh + " --seed v:0 --dir 1,0,0 " + rest; };
   for (const char* length : {"0", "-1", "nan", "inf"})
     check_cli_out(t("--length " + std::string(length)), 1, "--length must be a positive finite number");
@@ -402,8 +404,7 @@ TEST_CASE("bad input: length <= 0 or not finite, step <= 0, or too many steps ex
 }
 
 TEST_CASE("bad input: automatic step tolerances not positive or finite, or with --adaptive, exit 1") {
-  if (test::skip_without_shared_meshes()) return;
-  const std::string mesh = test::shared_mesh("sphere.obj");
+  const std::string mesh = sphere;
   const auto t = [&](const std::string& rest) { return "trace " + mesh + " --seed v:0 --dir 1,0,0 --length 1 " + rest; };
   for (const char* tolerance : {"0", "-1e-4h", "nan", "inf", "abc", "1e-4hh"})
     check_cli_out(t("--step auto --tolerance " + std::string(tolerance)), 1, "--tolerance");
@@ -429,8 +430,7 @@ TEST_CASE("bad input: automatic step tolerances not positive or finite, or with 
 }
 
 TEST_CASE("bad input: --threads 0 and --directions 0 are usage errors (exit 2)") {
-  if (test::skip_without_shared_meshes()) return;
-  const std::string mesh = test::shared_mesh("sphere.obj");
+  const std::string mesh = sphere;
   check_cli_out("trace " + mesh + " --seed v:0 --dir 1,0,0 --length 1 --threads 0", 2, "--threads: Value 0 not in range 1 to 65536");
   check_cli_out("trace " + mesh + " --seed v:0 --dir 1,0,0 --length 1 --threads -2", 2, "--threads");
   check_cli_out("trace " + mesh + " --seed v:0 --dir 1,0,0 --length 1 --threads many", 2, "--threads");
@@ -462,8 +462,7 @@ TEST_CASE("bad input: --threads 0 and --directions 0 are usage errors (exit 2)")
 }
 
 TEST_CASE("bad input: unknown commands, options, methods and values are usage errors (exit 2)") {
-  if (test::skip_without_shared_meshes()) return;
-  const std::string mesh = test::shared_mesh("sphere.obj");
+  const std::string mesh = sphere;
   const std::string t = "trace " + mesh + " --seed v:0 --dir 1,0,0 --length 1";
   check_cli("", 2, "A subcommand is required");
   check_cli("frobnicate " + mesh, 2, "unknown command 'frobnicate' (expected info, eval, trace");
@@ -481,8 +480,7 @@ TEST_CASE("bad input: unknown commands, options, methods and values are usage er
 }
 
 TEST_CASE("bad input: missing, unreadable and malformed seeds files exit 1") {
-  if (test::skip_without_shared_meshes()) return;
-  const std::string mesh = test::shared_mesh("sphere.obj");
+  const std::string mesh = sphere;
   const auto t = [&](const std::string& file) { return "trace " + mesh + " --seeds " + file + " --dir 1,0,0 --length 1"; };
   check_cli_out(t("/nonexistent/seeds.txt"), 1, "/nonexistent/seeds.txt: cannot read the seeds file");
   check_cli_out(t(test::temp_dir()), 1, "is a directory, not a seeds file");
@@ -493,8 +491,7 @@ TEST_CASE("bad input: missing, unreadable and malformed seeds files exit 1") {
 }
 
 TEST_CASE("bad input: unwritable output paths exit 1 and leave no file") {
-  if (test::skip_without_shared_meshes()) return;
-  const std::string mesh = test::shared_mesh("sphere.obj");
+  const std::string mesh = sphere;
   const std::string t = "trace " + mesh + " --seed v:0 --dir 1,0,0 --length 0.1";
   check_cli(t + " --out /nonexistent-dir/x.json", 1, "/nonexistent-dir/x.json: cannot write (No such file or directory)");
   const std::string dir = test::temp_dir();
@@ -529,8 +526,7 @@ TEST_CASE("bad input: unwritable output paths exit 1 and leave no file") {
 }
 
 TEST_CASE("bad input: an error inside a batch reaches the caller as its InputError") {
-  if (test::skip_without_shared_meshes()) return;
-  const Model model = load_model(test::shared_mesh("sphere.obj"));
+  const Model model = load_model(sphere);
   const SurfacePoint seed = resolve_seed(model, parse_seed("v:0"));
   BatchOptions b;
   b.trace = options_of(0.2, model.mean_edge_length() / 4);

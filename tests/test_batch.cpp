@@ -44,11 +44,11 @@ std::string batch_json(const Model& m, int threads, std::size_t seeds, int dirs,
 }  // namespace
 
 TEST_CASE("batch output is byte-identical on 1, 2 and 4 threads, for both methods, on real meshes") {
-  if (test::skip_without_shared_meshes()) return;
-  for (const char* file : {"bunny.obj", "moebius.obj", "wingnut.obj"}) {
-    const std::string name = file;
-    CAPTURE(name);
-    const Model m = load_model(test::shared_mesh(file));
+  // Spot (closed), the Moebius strip (non-orientable, a boundary) and the skinny wingnut.
+  for (const std::string& file : {test::bundled_mesh("spot_low_resolution.obj"), test::test_mesh("moebius.obj"),
+                                  test::test_mesh("wingnut.obj")}) {
+    CAPTURE(file);
+    const Model m = load_model(file);
     for (Method method : {Method::png1, Method::straightest}) {
       const std::string one = batch_json(m, 1, 12, 10, method);
       CHECK(batch_json(m, 2, 12, 10, method) == one);

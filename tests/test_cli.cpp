@@ -25,6 +25,16 @@ namespace {
 
 std::string write_obj(const TriangleSoup& s, const std::string& name) { return test::write_temp(name, test::obj_text(s)); }
 
+// The 642-vertex unit icosphere the program generates for this name (mesh/generated.h).
+const std::string sphere = "icosphere:3";
+
+// An OBJ file with no normals (the level-2 icosphere's positions and faces only).
+std::string obj_without_normals() {
+  TriangleSoup s = make_icosphere(2);
+  s.corner_normals.clear();
+  return write_obj(s, "bare.obj");
+}
+
 // An error run: exit code, exactly one line on stderr that contains `needle`, nothing on stdout.
 void check_error(const std::string& args, int code, const std::string& needle) {
   test::check_error_run(args, code, needle);
@@ -56,12 +66,15 @@ TEST_CASE("geotrace info --json reports the contract keys with the right values"
 }
 
 TEST_CASE("geotrace info prints a readable table, --normalize maps into [-1,1]^3") {
-  if (test::skip_without_shared_meshes()) return;
-  const test::CommandResult r = run_geotrace("info " + test::shared_mesh("moebius.obj"));
+  const test::CommandResult r = run_geotrace("info " + test::test_mesh("moebius.obj"));
   REQUIRE(r.exit_code == 0);
   CHECK(r.out.find("orientable            no") != std::string::npos);
   CHECK(r.out.find("boundary loops        1") != std::string::npos);
-  const test::CommandResult n = run_geotrace("info " + test::shared_mesh("elephant.obj") + " --normalize --json");
+  // An ellipsoid in large units far from the origin (as the elephant asset is: diagonal 186).
+  TriangleSoup far = make_ellipsoid(48, 24, 90.0, 40.0, 25.0);
+  for (Vec3& p : far.positions) p += Vec3{300.0, -120.0, 45.0};
+  far.corner_normals.clear();
+  const test::CommandResult n = run_geotrace("info " + write_obj(far, "far.obj") + " --normalize --json");
   REQUIRE(n.exit_code == 0);
   const auto j = nlohmann::json::parse(n.out);
   double longest = 0.0;
@@ -73,35 +86,47 @@ TEST_CASE("geotrace info prints a readable table, --normalize maps into [-1,1]^3
   CHECK(longest == doctest::Approx(2.0));
 }
 
-TEST_CASE("geotrace info --split-nonmanifold accepts the teapot and says it was not manifold") {
-  if (test::skip_without_shared_meshes()) return;
-  check_error("info " + test::shared_mesh("teapot.obj"), 1, "non-manifold vertex");
-  const test::CommandResult r = run_geotrace("info " + test::shared_mesh("teapot.obj") + " --split-nonmanifold --json");
+TEST_CASE("geotrace info --split-nonmanifold accepts two spheres touching at a vertex and says it was not manifold") {
+  // As the teapot asset's patches touch: the level-1 icosphere and a copy moved by twice its
+  // vertex 0, whose antipode (vertex 3) then sits on vertex 0 and is merged with it.
+  const TriangleSoup one = make_icosphere(1);
+  TriangleSoup two = one;
+  two.corner_normals.clear();
+  const auto n = std::uint32_t(one.positions.size());
+  REQUIRE(norm(one.positions[3] + one.positions[0]) < 1e-15);
+  for (std::uint32_t v = 0; v < n; ++v)
+    if (v != 3) two.positions.push_back(one.positions[v] + 2.0 * one.positions[0]);
+  for (auto t : one.triangles) {
+    for (std::uint32_t& v : t) v = v == 3 ? 0 : v < 3 ? v + n : v + n - 1;
+    two.triangles.push_back(t);
+  }
+  const std::string path = write_obj(two, "touching.obj");
+  check_error("info " + path, 1, "non-manifold vertex");
+  const test::CommandResult r = run_geotrace("info " + path + " --split-nonmanifold --json");
   REQUIRE(r.exit_code == 0);
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["manifold"] == false);
-  CHECK(j["vertices_split"].get<int>() > 0);
+  CHECK(j["vertices_split"].get<int>() == 1);
+  CHECK(j["components"] == 2);
 }
 
 TEST_CASE("geotrace info: bad input exits 1 with one line naming the problem") {
-  if (test::skip_without_shared_meshes()) return;
   check_error("info /nonexistent/mesh.obj", 1, "/nonexistent/mesh.obj: no such file");
   check_error("info " + test::temp_dir(), 1, "is a directory");
   check_error("info " + test::write_temp("e.obj", ""), 1, "empty file");
   check_error("info " + test::write_temp("g.obj", std::string("\x01\x02\x03\x00zz", 6)), 1, "binary data");
   check_error("info " + test::write_temp("n.obj", "v 0 0 0\nv nan 1 0\nv 1 1 0\nf 1 2 3\n"), 1, "line 2: non-finite");
   check_error("info " + test::write_temp("t.obj", "hello world\n"), 1, "no faces");
-  check_error("info " + test::shared_mesh("spot_triangulated.obj") + " --normals file", 1, "the file has no normals");
+  check_error("info " + obj_without_normals() + " --normals file", 1, "the file has no normals");
   check_error("info " + test::write_temp("m.xyz", "1 2 3"), 1, "unknown mesh format");
 }
 
 TEST_CASE("geotrace usage errors exit 2 with one line, --help exits 0") {
-  if (test::skip_without_shared_meshes()) return;
   check_error("", 2, "usage error");
   check_error("frobnicate", 2, "usage error");
   check_error("info", 2, "MESH");
-  check_error("info " + test::shared_mesh("sphere.obj") + " --no-such-option", 2, "usage error");
-  check_error("info " + test::shared_mesh("sphere.obj") + " --normals smooth", 2, "usage error");
+  check_error("info " + sphere + " --no-such-option", 2, "usage error");
+  check_error("info " + sphere + " --normals smooth", 2, "usage error");
   const test::CommandResult r = run_geotrace("--help");
   CHECK(r.exit_code == 0);
   CHECK(r.out.find("info") != std::string::npos);
@@ -133,8 +158,7 @@ TEST_CASE("geotrace eval: flat point, surface point and normal, corners reproduc
 }
 
 TEST_CASE("geotrace eval: bad queries exit 1 with one line") {
-  if (test::skip_without_shared_meshes()) return;
-  const std::string mesh = test::shared_mesh("sphere.obj");
+  const std::string mesh = sphere;
   check_error("eval " + mesh + " --at f:1280:1,0,0", 1, "face 1280 out of range");
   check_error("eval " + mesh + " --at f:-1:1,0,0", 1, "face -1 out of range");
   check_error("eval " + mesh + " --at f:0:0.5,0.5,0.1", 1, "must sum to 1");
@@ -199,8 +223,7 @@ TEST_CASE("geotrace trace: CSV rows per point, OBJ polylines, straightest paths"
 }
 
 TEST_CASE("geotrace trace: bad seeds, directions and options exit with one line and write nothing") {
-  if (test::skip_without_shared_meshes()) return;
-  const std::string mesh = test::shared_mesh("sphere.obj");
+  const std::string mesh = sphere;
   const std::string dir = test::temp_dir();
   const std::string out = dir + "/never.json";
   auto t = [&](const std::string& args) { return "trace " + mesh + " " + args + " --out " + out; };
@@ -223,7 +246,7 @@ TEST_CASE("geotrace trace: bad seeds, directions and options exit with one line 
   // icosphere sits at (-1, t, 0) / |.|, t the golden ratio).
   const std::string ico = write_obj(make_icosphere(1), "ico.obj");
   check_error("trace " + ico + " --normals file --seed v:0 --dir -1,1.6180339887498949,0 --length 1", 1, "parallel");
-  check_error("trace " + test::shared_mesh("moebius.obj") + " --seed v:0 --dir 1,0,0 --length 1 --out /nonexistent-dir/x.json", 1,
+  check_error("trace " + test::test_mesh("moebius.obj") + " --seed v:0 --dir 1,0,0 --length 1 --out /nonexistent-dir/x.json", 1,
               "/nonexistent-dir/x.json: cannot write");
 }
 

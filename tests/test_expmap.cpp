@@ -207,12 +207,11 @@ TEST_CASE("on a flat disc the expmap is exact, and rays cut by the boundary end 
 }
 
 TEST_CASE("on meshes with boundary every expmap uv is a geodesic distance within r, no shorter than the straight one") {
-  if (test::skip_without_shared_meshes()) return;
   // The hand's wrist cut is its boundary; the Moebius strip is non-orientable (the normals flip
   // across its twisted edges). A vertex mapped to uv lies within r of the seed along the surface,
   // so within |uv| in space.
-  const Model hand = load_model(test::shared_mesh("hand_lowres.obj"));
-  const Model strip = load_model(test::shared_mesh("moebius.obj"));
+  const Model hand = load_model(test::test_mesh("hand_lowres.obj"));
+  const Model strip = load_model(test::test_mesh("moebius.obj"));
   for (const Model* m : {&hand, &strip}) {
     const double h = mean_edge(*m);
     const MeshStats stats = compute_stats(m->mesh());
@@ -366,28 +365,6 @@ TriangleSoup cylinder(int around, int along) {
   return soup;
 }
 
-// A Moebius strip of `rows` rows of quads across its width 2 w, `n` columns around, the last
-// column joined to the first upside down.
-TriangleSoup moebius(int n, int rows, double w) {
-  TriangleSoup soup;
-  soup.source = "moebius";
-  for (int i = 0; i < n; ++i) {
-    const double u = 2.0 * std::numbers::pi * i / n;
-    const Vec3 centre{std::cos(u), std::sin(u), 0.0};
-    const Vec3 across{std::cos(u / 2) * std::cos(u), std::cos(u / 2) * std::sin(u), std::sin(u / 2)};
-    for (int j = 0; j <= rows; ++j) soup.positions.push_back(centre + (-w + 2.0 * w * j / rows) * across);
-  }
-  auto id = [&](int i, int j) {  // column n is column 0 upside down
-    return i < n ? std::uint32_t(i * (rows + 1) + j) : std::uint32_t(rows - j);
-  };
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < rows; ++j) {
-      soup.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      soup.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
-  return soup;
-}
-
 }  // namespace
 
 TEST_CASE("a batch maps every seed as compute_expmap does, in seed order, the same on any number of threads") {
@@ -515,7 +492,7 @@ TEST_CASE("on a Moebius strip theta stays continuous along the rays across the t
   // Where the strip's faces flip orientation, the rays carry their normals on continuously, so
   // uv of neighbouring vertices are as far apart as the vertices (a flip of theta across the seam
   // would mirror one side: jumps of the order of rho).
-  const Model m = make_model(moebius(64, 6, 0.4));
+  const Model m = make_model(test::moebius_strip(64, 6, 0.4));
   const HalfedgeMesh& mesh = m.mesh();
   const double h = mean_edge(m);
   REQUIRE(mesh.twisted_edge_count() > 0);

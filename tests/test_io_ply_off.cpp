@@ -10,7 +10,6 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <limits>
 #include <random>
 #include <sstream>
@@ -18,6 +17,7 @@
 #include <vector>
 
 #include "geotrace/mesh/errors.h"
+#include "geotrace/mesh/generators.h"
 #include "geotrace/mesh/io.h"
 #include "geotrace/mesh/soup.h"
 #include "support.h"
@@ -226,6 +226,21 @@ const std::string tetra_off =
     "3 0 1 3\n"
     "3 0 3 2\n"
     "3 1 2 3\n";
+
+// A binary PLY laid out as VCGLib writes one (the shared moebius.ply, GPL, not bundled): a
+// Moebius strip of 80 vertices and 80 triangles, vertex flags and RGBA colour after the
+// coordinates, a flags property after each face's index list: 3,275 bytes, as that file.
+std::string vcglib_style_moebius() {
+  const TriangleSoup strip = geotrace::make_moebius(40, 0.3);
+  PlyElement vertices{"vertex",
+                      {{"float", "x", ""}, {"float", "y", ""}, {"float", "z", ""}, {"int", "flags", ""},
+                       {"uchar", "red", ""}, {"uchar", "green", ""}, {"uchar", "blue", ""}, {"uchar", "alpha", ""}},
+                      {}};
+  for (const Vec3& p : strip.positions) vertices.rows.push_back({p.x, p.y, p.z, 0, 192, 192, 192, 255});
+  PlyElement faces{"face", {{"int", "vertex_indices", "uchar"}, {"int", "flags", ""}}, {}};
+  for (const Triangle& t : strip.triangles) faces.rows.push_back({3, double(t[0]), double(t[1]), double(t[2]), 0});
+  return ply_file("binary_little_endian", {vertices, faces}, "comment VCGLIB generated\n");
+}
 
 }  // namespace
 
@@ -775,18 +790,13 @@ TEST_CASE("OFF errors name the path and the line") {
 // Robustness and the shared meshes
 
 TEST_CASE("PLY and OFF files cut at any byte or with corrupted bytes give a soup or an InputError") {
-  if (geotrace::test::skip_without_shared_meshes()) return;
   TempDir dir;
   std::vector<std::pair<std::string, std::string>> files;  // extension, content
   for (const std::string& format : ply_formats)
     files.emplace_back(".ply", ply_file(format, {tetra_vertices("float", true), tetra_faces()}));
   files.emplace_back(".off", tetra_off);
-  {
-    std::ifstream in(geotrace::test::shared_mesh("moebius.ply"), std::ios::binary);
-    files.emplace_back(".ply",
-                       std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()));
-    REQUIRE(files.back().second.size() > 1000);
-  }
+  files.emplace_back(".ply", vcglib_style_moebius());
+  REQUIRE(files.back().second.size() > 1000);
   const auto read = [](const std::string& path, const std::string& ext) {
     if (ext == ".ply")
       (void)geotrace::read_ply(path);

@@ -122,8 +122,7 @@ TEST_CASE("on the shared meshes nothing folds after the repair, and patches pass
 }
 
 TEST_CASE("the normal repair is the same on one thread and on all") {
-  if (test::skip_without_shared_meshes()) return;
-  const std::string path = test::shared_mesh("wingnut.obj");
+  const std::string path = test::test_mesh("wingnut.obj");
   const Model all = load_model(path);
   const Model one = [&] {
     const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);

@@ -5,6 +5,9 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <vector>
+#include <string>
+#include <numbers>
 
 #include "geotrace/engine/model.h"
 #include "geotrace/mesh/generators.h"
@@ -97,11 +100,10 @@ double max_edge_normal_jump(const Model& m, const Png1Surface& s, bool expect_g1
 }  // namespace
 
 TEST_CASE("patches interpolate corner positions and normals") {
-  if (test::skip_without_shared_meshes()) return;
-  for (const char* file : {"spot_low_resolution.obj", "moebius.obj", "bob_small.ply"}) {
-    const std::string name = file;
-    CAPTURE(name);
-    const Model m = load_model(test::shared_mesh(file));
+  for (const std::string& file :
+       {test::bundled_mesh("spot_low_resolution.obj"), test::test_mesh("moebius.obj"), test::test_mesh("bob_small.ply")}) {
+    CAPTURE(file);
+    const Model m = load_model(file);
     for (SurfaceKind kind : {SurfaceKind::png1, SurfaceKind::pn}) {
       const Png1Surface s(m.mesh(), m.normals(), {.kind = kind});
       CHECK(s.folded_corners() == 0);
@@ -122,8 +124,82 @@ TEST_CASE("patches interpolate corner positions and normals") {
   }
 }
 
+namespace {
+
+// A mesh of the G1 check: how it loads, what its normals as chosen do (corners that fold their PN
+// panel, and the crease edges they make: shared curve, no common tangent plane) and how many
+// vertices the normal repair changes.
+struct G1Case {
+  std::string name;
+  std::function<Model(const LoadOptions&)> load;
+  std::size_t folded = 0, creases = 0, repaired = 0;
+};
+
+G1Case file_case(const std::string& path, std::size_t folded = 0, std::size_t creases = 0, std::size_t repaired = 0) {
+  return {path, [path](const LoadOptions& o) { return load_model(path, o); }, folded, creases, repaired};
+}
+
+G1Case soup_case(const std::string& name, const TriangleSoup& soup, std::size_t folded = 0, std::size_t creases = 0,
+                 std::size_t repaired = 0) {
+  return {name, [soup](const LoadOptions& o) { return make_model(soup, o); }, folded, creases, repaired};
+}
+
+// As chosen, every edge but the folded corners' crease edges is G1. Repaired (the default),
+// nothing folds, and the repaired vertices (blended, not split, on these meshes) keep one normal
+// each: no crease edge at all, G1 everywhere.
+void check_g1(const std::vector<G1Case>& cases) {
+  for (const G1Case& c : cases) {
+    CAPTURE(c.name);
+    const Model raw = c.load({.repair_normals = false});
+    CHECK(raw.surface().crease_edges() == c.creases);
+    CHECK(raw.surface().folded_corners() == c.folded);
+    max_edge_normal_jump(raw, raw.surface(), true);
+    const Model m = c.load({});
+    CHECK(m.normal_repair().split == 0);
+    CHECK(m.surface().crease_edges() == 0);
+    CHECK(m.surface().folded_corners() == 0);
+    CHECK(m.normal_repair().vertices == c.repaired);
+    max_edge_normal_jump(m, m.surface(), true);
+  }
+}
+
+// Every patch is finite with unit normals on a grid and near its corners and edges, whichever
+// normal the edges take.
+void check_finite_patches(const std::string& name, const Model& m) {
+  for (EdgeNormal en : {EdgeNormal::corners, EdgeNormal::faces}) {
+    const Png1Surface s(m.mesh(), m.normals(), {.edge_normal = en});
+    MESSAGE(name << ": " << s.folded_corners() << " folded corners, " << s.crease_edges() << " crease edges");
+    std::size_t bad = 0;
+    std::vector<Bary> pts = face_grid(6);
+    for (double eps : {1e-12, 1e-8, 1e-4}) pts.push_back({1 - 2 * eps, eps, eps}), pts.push_back({eps, 1 - eps, 0});
+    for (std::size_t f = 0; f < s.face_count(); ++f)
+      for (const Bary& l : pts) {
+        const SurfaceSample x = s.eval(Face{std::uint32_t(f)}, l);
+        const Vec3 dn = s.normal_derivative(Face{std::uint32_t(f)}, l, normalize(x.du));
+        bad += !is_finite(x.position) || !is_finite(x.du) || !is_finite(x.dv) || !(std::abs(norm(x.normal) - 1) < 1e-12) ||
+               !is_finite(dn);
+      }
+    CHECK(bad == 0);
+  }
+}
+
+// The 642-vertex sphere with exact normals, vertex 0's turned 86 degrees about a tangent axis:
+// more than 90 degrees from some of its faces, whose corners fold (as in test_normal_repair.cpp).
+TriangleSoup sphere_with_a_turned_normal() {
+  TriangleSoup soup = make_icosphere(3);
+  const Vec3 axis = normalize(cross(soup.positions[0], Vec3{0.3, 0.5, 0.8}));
+  const double t = 86.0 * std::numbers::pi / 180.0;
+  for (std::size_t c = 0; c < soup.corner_normals.size(); ++c) {
+    if (soup.triangles[c / 3][c % 3] != 0) continue;
+    const Vec3 n = soup.corner_normals[c];
+    soup.corner_normals[c] = std::cos(t) * n + std::sin(t) * cross(axis, n) + (1 - std::cos(t)) * dot(axis, n) * axis;
+  }
+  return soup;
+}
+
+}  // namespace
+
 TEST_CASE("PNG1 patches are G1 across every interior edge, plain PN patches are not") {
-  if (test::skip_without_shared_meshes()) return;
   {
     const Model m = model_of(make_icosphere(1));
     const double png1 = max_edge_normal_jump(m, Png1Surface(m.mesh(), m.normals()), true);
@@ -131,29 +207,30 @@ TEST_CASE("PNG1 patches are G1 across every interior edge, plain PN patches are 
     MESSAGE("80-face icosphere: normal jump PNG1 " << png1 << ", PN " << pn);
     CHECK(pn > 0.02);  // PN's geometric normal jumps by degrees at this resolution
   }
-  for (const char* file : {"spot_low_resolution.obj", "bunny.obj", "hand_lowres.obj", "moebius.obj",
-                           "moebius_big.ply", "bob_small.ply", "torus.obj"}) {
-    const std::string name = file;
-    CAPTURE(name);
-    // As chosen, bunny.obj has one corner whose fitted normal folds its PN panel: its two edges
-    // there become creases (shared curve, no common tangent plane). Every other edge is G1.
-    const Model raw = load_model(test::shared_mesh(file), {.repair_normals = false});
-    CHECK(raw.surface().crease_edges() == (name == "bunny.obj" ? 2 : 0));
-    CHECK(raw.surface().folded_corners() == (name == "bunny.obj" ? 1 : 0));
-    max_edge_normal_jump(raw, raw.surface(), true);
-    // Repaired (the default), nothing folds, and the repaired vertices (blended, not split, on
-    // these meshes) keep one normal each: no crease edge at all, G1 everywhere.
-    const Model m = load_model(test::shared_mesh(file));
-    CHECK(m.normal_repair().split == 0);
-    CHECK(m.surface().crease_edges() == 0);
-    CHECK(m.surface().folded_corners() == 0);
-    CHECK(m.normal_repair().vertices == (name == "bunny.obj" ? 9u : name == "spot_low_resolution.obj" ? 1u : name == "hand_lowres.obj" ? 2u : 0u));
-    max_edge_normal_jump(m, m.surface(), true);
-  }
+  // The bundled meshes, a strip of 80 columns of 3 rows (as the shared moebius_big.ply), a torus
+  // without file normals (as the shared torus.obj: fitted normals), and a fold made on purpose: as
+  // on the shared bunny (checked below), one corner folds and its two edges become creases.
+  TriangleSoup torus = make_torus(48, 48, 1.0, 0.4);
+  torus.corner_normals.clear();
+  check_g1({file_case(test::bundled_mesh("spot_low_resolution.obj"), 0, 0, 1), file_case(test::test_mesh("hand_lowres.obj"), 0, 0, 2),
+            file_case(test::test_mesh("moebius.obj")), file_case(test::test_mesh("bob_small.ply")),
+            soup_case("moebius_strip(80, 3, 0.6)", test::moebius_strip(80, 3, 0.6)), soup_case("torus", torus),
+            soup_case("sphere, a turned normal", sphere_with_a_turned_normal(), 1, 2, 1)});
   const Model klein = model_of(make_klein_bottle(60, 24), NormalSource::voronoi);
   const Png1Surface ks(klein.mesh(), klein.normals());
   CHECK(ks.folded_corners() == 0);
   max_edge_normal_jump(klein, ks, true);
+}
+
+TEST_CASE("on the shared meshes not bundled PNG1 is G1 but at the bunny's folded corner, and finite over creases") {
+  if (test::skip_without_shared_meshes()) return;  // licenses that forbid bundling, or too large
+  // As chosen, bunny.obj has one corner whose fitted normal folds its PN panel: its two edges
+  // there become creases. Every other edge is G1.
+  check_g1({file_case(test::shared_mesh("bunny.obj"), 1, 2, 9), file_case(test::shared_mesh("moebius_big.ply")),
+            file_case(test::shared_mesh("torus.obj"))});
+  // The CAD part's creases, the teapot's seams and skinny triangles (the wingnut is checked below).
+  for (const char* file : {"fandisk.obj", "teapot.obj"})
+    check_finite_patches(file, load_model(test::shared_mesh(file), {.split_nonmanifold = true}));
 }
 
 TEST_CASE("the boundary curve is shared across a crease edge wherever its crease line points") {
@@ -359,9 +436,9 @@ TEST_CASE("on the unit sphere with exact normals the normal derivative along T i
 }
 
 TEST_CASE("a point on an edge maps to the neighbouring face, across twisted and untwisted edges") {
-  if (test::skip_without_shared_meshes()) return;
-  for (const char* file : {"moebius.obj", "sphere.obj"}) {
-    const Model m = load_model(test::shared_mesh(file));
+  const std::string strip = test::test_mesh("moebius.obj");
+  for (const std::string& file : {strip, std::string("icosphere:3")}) {
+    const Model m = load_model(file);
     const Png1Surface s(m.mesh(), m.normals());
     std::size_t twisted_seen = 0;
     for (std::size_t e = 0; e < m.mesh().edge_count(); ++e) {
@@ -384,30 +461,11 @@ TEST_CASE("a point on an edge maps to the neighbouring face, across twisted and 
       CHECK(back.face == p.face);
       for (int i = 0; i < 3; ++i) CHECK(back.bary[i] == doctest::Approx(p.bary[i]).epsilon(1e-15));
     }
-    if (std::string(file) == "moebius.obj") CHECK(twisted_seen > 0);
+    if (file == strip) CHECK(twisted_seen > 0);
   }
 }
 
 TEST_CASE("creases and skinny triangles: every patch is finite with unit normals, everywhere") {
-  if (test::skip_without_shared_meshes()) return;
-  for (const char* file : {"fandisk.obj", "wingnut.obj", "teapot.obj"}) {
-    const std::string name = file;
-    CAPTURE(name);
-    const Model m = load_model(test::shared_mesh(file), {.split_nonmanifold = true});
-    for (EdgeNormal en : {EdgeNormal::corners, EdgeNormal::faces}) {
-      const Png1Surface s(m.mesh(), m.normals(), {.edge_normal = en});
-      MESSAGE(name << ": " << s.folded_corners() << " folded corners, " << s.crease_edges() << " crease edges");
-      std::size_t bad = 0;
-      std::vector<Bary> pts = face_grid(6);
-      for (double eps : {1e-12, 1e-8, 1e-4}) pts.push_back({1 - 2 * eps, eps, eps}), pts.push_back({eps, 1 - eps, 0});
-      for (std::size_t f = 0; f < s.face_count(); ++f)
-        for (const Bary& l : pts) {
-          const SurfaceSample x = s.eval(Face{std::uint32_t(f)}, l);
-          const Vec3 dn = s.normal_derivative(Face{std::uint32_t(f)}, l, normalize(x.du));
-          bad += !is_finite(x.position) || !is_finite(x.du) || !is_finite(x.dv) || !(std::abs(norm(x.normal) - 1) < 1e-12) ||
-                 !is_finite(dn);
-        }
-      CHECK(bad == 0);
-    }
-  }
+  // The wingnut's creases and 0.6 degree triangles (the shared fandisk and teapot are checked above).
+  check_finite_patches("wingnut.obj", load_model(test::test_mesh("wingnut.obj"), {.split_nonmanifold = true}));
 }

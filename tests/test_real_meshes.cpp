@@ -1,6 +1,12 @@
 // Every real mesh in ../shared/data/meshes loads, passes every half-edge invariant and has the
-// topology its README states (counted there with an independent script).
+// topology its README states (counted there with an independent script); so do the copies of a
+// few of them bundled in the repository.
 #include <doctest/doctest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <iterator>
+#include <string>
 
 #include "geotrace/engine/model.h"
 #include "geotrace/mesh/errors.h"
@@ -47,7 +53,7 @@ const Asset assets[] = {
 
 }  // namespace
 
-TEST_CASE("real meshes: counts, Euler characteristic, boundary loops, orientability, invariants") {
+TEST_CASE("real meshes: counts, Euler characteristic, boundary loops, orientability, invariants, and the teapot once split") {
   if (test::skip_without_shared_meshes()) return;
   for (const Asset& a : assets) {
     CAPTURE(a.file);
@@ -66,24 +72,41 @@ TEST_CASE("real meshes: counts, Euler characteristic, boundary loops, orientabil
       CHECK(std::abs(norm(model.normals().at(Face(std::uint32_t(c / 3)), int(c % 3))) - 1.0) < 1e-12);
     if (a.orientable) CHECK(model.mesh().twisted_edge_count() == 0);
   }
-}
-
-TEST_CASE("our level-3 icosphere has the seed paper's h = 0.150730, the sphere asset is a close cousin") {
-  if (test::skip_without_shared_meshes()) return;
-  const BuiltMesh ico = build_halfedge_mesh(make_icosphere(3));
-  CHECK(compute_stats(ico.mesh).mean_edge_length == doctest::Approx(0.150730).epsilon(1e-6));
-  const Model model = load_model(test::shared_mesh("sphere.obj"));
-  CHECK(compute_stats(model.mesh()).mean_edge_length == doctest::Approx(0.150084).epsilon(1e-5));
-}
-
-TEST_CASE("the teapot's patches touch at single vertices: rejected by default, valid once split") {
-  if (test::skip_without_shared_meshes()) return;
-  const std::string path = test::shared_mesh("teapot.obj");
-  CHECK_THROWS_WITH_AS(load_model(path), doctest::Contains("non-manifold vertex"), TopologyError);
-  const Model model = load_model(path, {.split_nonmanifold = true});
-  const MeshStats s = compute_stats(model.mesh());
-  CHECK(model.report().vertices_split > 0);
+  // The teapot's patches touch at single vertices: rejected by default, valid once split.
+  const std::string teapot = test::shared_mesh("teapot.obj");
+  CHECK_THROWS_WITH_AS(load_model(teapot), doctest::Contains("non-manifold vertex"), TopologyError);
+  const Model split = load_model(teapot, {.split_nonmanifold = true});
+  const MeshStats s = compute_stats(split.mesh());
+  CHECK(split.report().vertices_split > 0);
   CHECK(s.faces == 6320);
   CHECK(s.boundary_loops >= 10);
   CHECK(s.components.size() == 19);  // the README's 19 edge-connected patches
+  // The sphere asset is a close cousin of our level-3 icosphere (h = 0.150730, the next test).
+  CHECK(compute_stats(load_model(test::shared_mesh("sphere.obj")).mesh()).mean_edge_length ==
+        doctest::Approx(0.150084).epsilon(1e-5));
+}
+
+TEST_CASE("the meshes bundled in the repository are the shared assets, with their topology") {
+  // Byte-for-byte copies (tests/data, examples/data): the same rows of the table hold for them.
+  for (const std::string& path : {test::bundled_mesh("spot_low_resolution.obj"), test::test_mesh("hand_lowres.obj"),
+                                  test::test_mesh("moebius.obj"), test::test_mesh("wingnut.obj"), test::test_mesh("bob_small.ply")}) {
+    CAPTURE(path);
+    const std::string file = std::filesystem::path(path).filename().string();
+    const Asset* row = std::find_if(std::begin(assets), std::end(assets), [&](const Asset& x) { return file == x.file; });
+    REQUIRE(row != std::end(assets));
+    const Asset& a = *row;
+    const Model model = load_model(path);
+    const MeshStats s = compute_stats(model.mesh());
+    CHECK(s.vertices == a.vertices);
+    CHECK(s.faces == a.triangles);
+    CHECK(s.euler_characteristic == a.chi);
+    CHECK(s.boundary_loops == a.boundary_loops);
+    CHECK(s.orientable == a.orientable);
+    CHECK(s.components.size() == 1);
+  }
+}
+
+TEST_CASE("our level-3 icosphere has the seed paper's h = 0.150730") {
+  const BuiltMesh ico = build_halfedge_mesh(make_icosphere(3));
+  CHECK(compute_stats(ico.mesh).mean_edge_length == doctest::Approx(0.150730).epsilon(1e-6));
 }

@@ -379,9 +379,10 @@ TEST_CASE("straightest: past the cube corner (angle sum 3 pi / 2) the path leave
 }
 
 TEST_CASE("straightest: traced back from its end with the reversed direction a path returns to its start") {
-  if (test::skip_without_shared_meshes()) return;
-  for (const char* file : {"bunny.obj", "wingnut.obj"}) {
-    const Model m = load_model(test::shared_mesh(file));
+  // Spot (bundled) stands in for the shared bunny: a closed scan of well-shaped triangles; the
+  // wingnut's 0.6 degree triangles are the hard case.
+  for (const std::string& file : {test::bundled_mesh("spot_low_resolution.obj"), test::test_mesh("wingnut.obj")}) {
+    const Model m = load_model(file);
     const double diag = bbox_diagonal(m), h = compute_stats(m.mesh()).mean_edge_length;
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -403,7 +404,7 @@ TEST_CASE("straightest: traced back from its end with the reversed direction a p
       worst = std::max(worst, norm(reverse.points.back().xyz - path.points.front().xyz));
       ++used;
     }
-    MESSAGE(std::string(file) << ", " << used << " paths of length 0.3 x diagonal (" << 0.3 * diag / h
+    MESSAGE(std::filesystem::path(file).filename().string() << ", " << used << " paths of length 0.3 x diagonal (" << 0.3 * diag / h
                               << " h): worst return error " << worst << " (diagonal " << diag << ")");
     CHECK(used > 190);
     CHECK(worst < 1e-9 * diag);
@@ -475,15 +476,17 @@ TEST_CASE("straightest: on a flat Moebius strip a geodesic at height c returns a
 }
 
 TEST_CASE("straightest: long paths on Moebius strips and Klein bottles end validly") {
-  if (test::skip_without_shared_meshes()) return;
   std::vector<Model> models;
   models.push_back(model_of(make_moebius(40, 0.3)));
+  // In place of the shared vcglib strips (GPL, not bundled): 80 triangles with every vertex on
+  // the boundary, as moebius.ply, but skinnier; 80 columns of 3 rows, as moebius_big.ply.
+  models.push_back(model_of(make_moebius(40, 0.6)));
+  models.push_back(model_of(test::moebius_strip(80, 3, 0.6)));
   models.push_back(model_of(make_folded_moebius(5)));
   models.push_back(model_of(make_klein_bottle(24, 12)));
   models.push_back(model_of(make_klein_bottle(9, 5)));
   models.push_back(model_of(make_rp2()));
-  for (const char* file : {"moebius.obj", "moebius.ply", "moebius_big.ply"})
-    models.push_back(load_model(test::shared_mesh(file)));
+  models.push_back(load_model(test::test_mesh("moebius.obj")));
   for (const Model& m : models) {
     REQUIRE(!m.mesh().orientable());
     const Tally t = stress(m, 60, 8, 50.0, 50.0, 1.0, 3);
@@ -495,7 +498,6 @@ TEST_CASE("straightest: long paths on Moebius strips and Klein bottles end valid
 }
 
 TEST_CASE("straightest: paths end on the boundary of a disc and of the hand's wrist") {
-  if (test::skip_without_shared_meshes()) return;
   const Model disc = model_of(make_disc(6, 20));
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -508,7 +510,7 @@ TEST_CASE("straightest: paths end on the boundary of a disc and of the hand's wr
     CHECK(line_distance(path.points.back().xyz, origin, d) < 1e-13);
   }
 
-  const Model hand = load_model(test::shared_mesh("hand_lowres.obj"));
+  const Model hand = load_model(test::test_mesh("hand_lowres.obj"));
   std::size_t boundary = 0, tried = 0;
   for (std::size_t e = 0; e < hand.mesh().edge_count(); ++e) {
     const Edge edge{std::uint32_t(e)};
@@ -697,8 +699,7 @@ TEST_CASE("straightest: every real mesh, 50 seeds x 8 directions up to 10 diagon
 }
 
 TEST_CASE("straightest: paths started along the edges of the skinny wingnut (0.6 degree angles) run on") {
-  if (test::skip_without_shared_meshes()) return;
-  const Model m = load_model(test::shared_mesh("wingnut.obj"));
+  const Model m = load_model(test::test_mesh("wingnut.obj"));
   const double diag = bbox_diagonal(m);
   std::size_t paths = 0;
   for (std::size_t i = 0; i < m.mesh().vertex_count(); i += 3) {

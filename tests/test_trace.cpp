@@ -2,6 +2,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <random>
 
 #include "geotrace/engine/check.h"
@@ -253,12 +254,14 @@ std::size_t random_traces(const Model& m, int count, double max_lengths, double 
 }  // namespace
 
 TEST_CASE("Moebius strips and Klein bottles: long paths in all directions stay valid") {
-  if (test::skip_without_shared_meshes()) return;
   const Model strip = make_model(make_moebius(40, 0.3));
   std::size_t boundary = 0;
   CHECK(random_traces(strip, 60, 5.0, 0.25, 1, &boundary) == 0);
   CHECK(boundary > 0);
-  for (const char* file : {"moebius.obj", "moebius_big.ply"}) CHECK(random_traces(load_model(test::shared_mesh(file)), 60, 5.0, 0.25, 2) == 0);
+  // The bundled quad strip, and 80 columns of 3 rows in place of the shared moebius_big.ply (GPL,
+  // not bundled).
+  CHECK(random_traces(load_model(test::test_mesh("moebius.obj")), 60, 5.0, 0.25, 2) == 0);
+  CHECK(random_traces(make_model(test::moebius_strip(80, 3, 0.6)), 60, 5.0, 0.25, 2) == 0);
   const Model klein = make_model(make_klein_bottle(60, 24));
   CHECK(random_traces(klein, 60, 3.0, 0.25, 3) == 0);
   // The automatic step's events cross twisted edges (and the strip's boundary) as well.
@@ -282,54 +285,27 @@ TEST_CASE("every real mesh: random seeds on vertices, edges and faces, all direc
   }
 }
 
-TEST_CASE("the walk fallback: never on regular surfaces, and it carries paths through wild file normals") {
-  if (test::skip_without_shared_meshes()) return;
-  // Regular surfaces: exact normals on the sphere and torus, Voronoi normals on spot; steps from
-  // h/64 to 2h. Every step is a section (fallback_steps counts the others).
-  for (const double step : {1.0 / 64, 0.25, 1.0, 2.0}) {
-    CAPTURE(step);
-    std::size_t walks = 0;
-    CHECK(random_traces(exact(make_icosphere(3)), 30, 3.0, step, 11, nullptr, &walks) == 0);
-    CHECK(random_traces(exact(make_torus(30, 20, 3.0, 1.0)), 30, 3.0, step, 12, nullptr, &walks) == 0);
-    CHECK(random_traces(load_model(test::shared_mesh("spot_low_resolution.obj")), 30, 3.0, step, 13, nullptr, &walks) == 0);
-    CHECK(walks == 0);
-  }
-  // Paths that ended degenerate, or took detours on M, before this fallback and the checks on the
-  // section's branch (bench_robust's failing cases of 2026-12-12; see bench/README.md).
-  struct Case {
-    const char* mesh;
-    const char* seed;
-    double angle, length, step;
-    bool adaptive;
-    std::size_t max_fallbacks = 5;
-  };
-  const Case cases[] = {
-      // hops to and fro across an edge of a patch over wild normals (wingnut's file normals)
-      {"wingnut.obj", "e:711,2761:0.15582808509502799", 57.392643725448671, 85.423104004300342, 0.016175148258263654, false},
-      // a face whose three file normals all lean more than 100 degrees from it: a fold line
-      // where the chart degenerates (the walk goes on in the flat face's chart)
-      {"nefertiti-lowres.obj", "e:30873,32270:0.79616820020860934", 89.686531500595152, 4498.5840627512916, 1.0081131686056397, true},
-      // a step longer than a thin wing is thick: the chord met on the far side, then back. The path
-      // is chaotic there (a change of the last bits of the patch kernel moves it): over 30 angles
-      // 1e-9 degrees apart it takes 1-6 fallback steps (mean 3.2) with the kernel of 2026-12-17
-      // morning and 0-7 (mean 2.7) with the chart-coordinate kernel; at this angle 1 and 6.
-      {"wingnut.obj", "f:5740:0.11764030427224614,0.32843037431824451,0.55392932140950935", 67.864683992762423, 50.213597199417585,
-       0.15645798930896462, false, 8},
-      // a vertex seed whose wedges do not cover the direction
-      {"wingnut.obj", "v:551", 254.65457531661562, 27.550839064214269, 0.21197686350917866, false},
-      // Newton's iterates wandering round a vertex: the chain of faces left the line on M
-      {"spot_low_resolution.obj", "v:722", 256.2624739804325, 26.299637001294496, 0.13048743862562356, true},
-      {"fandisk.obj", "f:7660:0.13483736098784516,0.68574162457796106,0.17942101443419378", 156.02846366118123, 1.0871206788957999,
-       0.1489063514162266, false},
-  };
-  for (const Case& c : cases) {
-    CAPTURE(std::string(c.mesh));
+namespace {
+
+// A path that ended degenerate, or took a detour on M, before the walk fallback and the checks on
+// the section's branch (bench_robust's failing cases of 2026-12-12; see bench/README.md).
+struct WalkCase {
+  std::string mesh;  // a path
+  const char* seed;
+  double angle, length, step;
+  bool adaptive;
+  std::size_t max_fallbacks = 5;
+};
+
+// Each case traces validly within its fallback budget. The cases were found over the Voronoi
+// normals that `auto` gave these files then; over the fitted normals it gives now they trace
+// validly too, with a few more walks on wingnut's thin wing (its two-ring reaches across the wing).
+void check_walk_cases(const std::vector<WalkCase>& cases) {
+  for (const WalkCase& c : cases) {
+    CAPTURE(c.mesh);
     CAPTURE(std::string(c.seed));
-    // The cases were found over the Voronoi normals that `auto` gave these files then; over the
-    // fitted normals it gives now they trace validly too, with a few more walks on wingnut's thin
-    // wing (its two-ring reaches across the wing).
     for (const NormalSource normals : {NormalSource::voronoi, NormalSource::automatic}) {
-      const Model m = load_model(test::shared_mesh(c.mesh), {.normals = normals, .split_nonmanifold = true});
+      const Model m = load_model(c.mesh, {.normals = normals, .split_nonmanifold = true});
       const SurfacePoint p = resolve_seed(m, parse_seed(c.seed));
       const PathRequest request{Method::png1, p, direction_at_angle(m, p, c.angle),
                                 {.length = c.length, .step = Step::absolute(c.step), .control = StepControl::fixed, .adaptive = c.adaptive, .max_steps = 1000}};
@@ -339,6 +315,36 @@ TEST_CASE("the walk fallback: never on regular surfaces, and it carries paths th
       CHECK(path.fallback_steps <= (normals == NormalSource::voronoi ? c.max_fallbacks : c.max_fallbacks + 5));
     }
   }
+}
+
+}  // namespace
+
+TEST_CASE("the walk fallback: never on regular surfaces, and it carries paths through wild file normals") {
+  // Regular surfaces: exact normals on the sphere and torus, Voronoi normals on spot; steps from
+  // h/64 to 2h. Every step is a section (fallback_steps counts the others).
+  for (const double step : {1.0 / 64, 0.25, 1.0, 2.0}) {
+    CAPTURE(step);
+    std::size_t walks = 0;
+    CHECK(random_traces(exact(make_icosphere(3)), 30, 3.0, step, 11, nullptr, &walks) == 0);
+    CHECK(random_traces(exact(make_torus(30, 20, 3.0, 1.0)), 30, 3.0, step, 12, nullptr, &walks) == 0);
+    CHECK(random_traces(load_model(test::bundled_mesh("spot_low_resolution.obj")), 30, 3.0, step, 13, nullptr, &walks) == 0);
+    CHECK(walks == 0);
+  }
+  const std::string wingnut = test::test_mesh("wingnut.obj");
+  check_walk_cases({
+      // hops to and fro across an edge of a patch over wild normals (wingnut's file normals)
+      {wingnut, "e:711,2761:0.15582808509502799", 57.392643725448671, 85.423104004300342, 0.016175148258263654, false},
+      // a step longer than a thin wing is thick: the chord met on the far side, then back. The path
+      // is chaotic there (a change of the last bits of the patch kernel moves it): over 30 angles
+      // 1e-9 degrees apart it takes 1-6 fallback steps (mean 3.2) with the kernel of 2026-12-17
+      // morning and 0-7 (mean 2.7) with the chart-coordinate kernel; at this angle 1 and 6.
+      {wingnut, "f:5740:0.11764030427224614,0.32843037431824451,0.55392932140950935", 67.864683992762423, 50.213597199417585,
+       0.15645798930896462, false, 8},
+      // a vertex seed whose wedges do not cover the direction
+      {wingnut, "v:551", 254.65457531661562, 27.550839064214269, 0.21197686350917866, false},
+      // Newton's iterates wandering round a vertex: the chain of faces left the line on M
+      {test::bundled_mesh("spot_low_resolution.obj"), "v:722", 256.2624739804325, 26.299637001294496, 0.13048743862562356, true},
+  });
   // Steps of 1.7h on the Klein bottle's tight neck: Newton met the plane on the tube's far side
   // (a solution more than delta / 2 from the predicted point is refused and the step halved).
   const Model klein = make_model(make_klein_bottle(60, 24));
@@ -353,12 +359,11 @@ TEST_CASE("the walk fallback: never on regular surfaces, and it carries paths th
 }
 
 TEST_CASE("a path reaching the boundary stops exactly on a boundary edge") {
-  if (test::skip_without_shared_meshes()) return;
   const Model band = exact(make_hyperboloid(8, 16, 2.0, 4.0));
   std::size_t boundary = 0;
   CHECK(random_traces(band, 60, 3.0, 0.25, 5, &boundary) == 0);
   CHECK(boundary > 30);
-  const Model hand = load_model(test::shared_mesh("hand_lowres.obj"));
+  const Model hand = load_model(test::test_mesh("hand_lowres.obj"));
   CHECK(random_traces(hand, 30, 3.0, 0.25, 6) == 0);
 }
 
@@ -394,35 +399,25 @@ TEST_CASE("a long fixed step that meets a boundary loop the geodesic passes by d
   }
 }
 
-TEST_CASE("paths that took detours over folded normals follow M-hat once the normals are repaired") {
-  if (test::skip_without_shared_meshes()) return;
-  // bench_robust's automatic-step detours before the normal repair (issue 23; 2026-12-22, at
-  // ~1e-9 h): on wingnut's folded M-hat no foot along the normal was found, the point fell back
-  // to its parametric twin up to half an edge away, and the polyline on M ran there and back.
-  // Repaired (the default), each path's polyline stays within 2 % + h/2 of its M-hat length.
-  // Over the normals as they were (repair off) none takes a detour now either: a foot along
-  // M-hat's swinging normal more than twice as far as the one-ring's nearest point gives way to
-  // that point (demosthenes' path: 0.330 on M for 0.206 on M-hat before, 0.234 now). Wingnut's
-  // still run 1.10-1.33 times their M-hat length there, through feet along a folded surface's
-  // normal: the repair, not the projection, is what makes them follow M-hat.
-  struct Case {
-    const char* mesh;
-    const char* seed;
-    double angle, length, tolerance;
-  };
-  const Case cases[] = {
-      {"demosthenes-low-res.obj", "f:172:0.20368113955597122,0.66509181420793206,0.13122704623609671", 350.50363649133755,
-       0.41335445055759945, 2.2647886595052304e-09},
-      {"wingnut.obj", "e:1514,1513:0.5149356116560414", 69.146106213155221, 82.262430120564161, 2.2614687322280837e-09},
-      {"wingnut.obj", "e:36,945:0.79072306611891863", 296.29437906411005, 13.13107837200735, 1.9607437869484547e-09},
-      {"wingnut.obj", "f:2695:0.16408508549879741,0.056461226364801331,0.77945368813640126", 6.7103018446413154,
-       2.7212683490561798, 1.2479322492458014e-08},
-  };
-  for (const Case& c : cases) {
+namespace {
+
+// A path with the automatic step at `tolerance` (a multiple of h) that took a detour over folded
+// normals before the normal repair.
+struct DetourCase {
+  std::string mesh;  // a path
+  const char* seed;
+  double angle, length, tolerance;
+};
+
+// Each case traces validly with the normals repaired and as they were; repaired, its polyline on M
+// stays within 2 % + h/2 of its M-hat length. Over the normals as they were the bound tells a
+// folded surface's path apart where `folded_seed` is its seed.
+void check_detour_cases(const std::vector<DetourCase>& cases, const std::string& folded_seed = "") {
+  for (const DetourCase& c : cases) {
     CAPTURE(std::string(c.seed));
     for (const bool repair : {true, false}) {
       CAPTURE(repair);
-      const Model m = load_model(test::shared_mesh(c.mesh), {.split_nonmanifold = true, .repair_normals = repair});
+      const Model m = load_model(c.mesh, {.split_nonmanifold = true, .repair_normals = repair});
       const MeshStats st = compute_stats(m.mesh());
       const SurfacePoint p = resolve_seed(m, parse_seed(c.seed));
       const PathRequest request{Method::png1, p, direction_at_angle(m, p, c.angle),
@@ -431,15 +426,52 @@ TEST_CASE("paths that took detours over folded normals follow M-hat once the nor
       GeodesicPath path;
       const std::size_t broken = trace_and_check(m, request, norm(st.bbox_max - st.bbox_min), &path);
       const double ratio = path.length_mesh / (1.02 * path.length_surface + 0.5 * m.mean_edge_length());
-      MESSAGE(std::string(c.mesh) << " " << std::string(c.seed) << std::string(repair ? " repaired" : " as they were") << ": M " << path.length_mesh << " for M-hat "
-                     << path.length_surface);
+      MESSAGE(std::filesystem::path(c.mesh).filename().string() << " " << std::string(c.seed) << std::string(repair ? " repaired" : " as they were")
+                     << ": M " << path.length_mesh << " for M-hat " << path.length_surface);
       CHECK(broken == 0);  // detour included
       if (repair)
         CHECK(ratio < 1.0);
-      else if (std::string(c.seed).starts_with("f:2695"))
-        CHECK(ratio > 1.0);  // the bound tells the folded surface's path apart
+      else if (c.seed == folded_seed)
+        CHECK(ratio > 1.0);
     }
   }
+}
+
+}  // namespace
+
+TEST_CASE("paths that took detours over folded normals follow M-hat once the normals are repaired") {
+  // bench_robust's automatic-step detours before the normal repair (issue 23; 2026-12-22, at
+  // ~1e-9 h): on wingnut's folded M-hat no foot along the normal was found, the point fell back
+  // to its parametric twin up to half an edge away, and the polyline on M ran there and back.
+  // Repaired (the default), each path's polyline stays within 2 % + h/2 of its M-hat length.
+  // Over the normals as they were (repair off) none takes a detour now either. Wingnut's still
+  // run 1.10-1.33 times their M-hat length there, through feet along a folded surface's normal:
+  // the repair, not the projection, is what makes them follow M-hat.
+  const std::string wingnut = test::test_mesh("wingnut.obj");
+  const std::string folded = "f:2695:0.16408508549879741,0.056461226364801331,0.77945368813640126";
+  check_detour_cases({{wingnut, "e:1514,1513:0.5149356116560414", 69.146106213155221, 82.262430120564161, 2.2614687322280837e-09},
+                      {wingnut, "e:36,945:0.79072306611891863", 296.29437906411005, 13.13107837200735, 1.9607437869484547e-09},
+                      {wingnut, folded.c_str(), 6.7103018446413154, 2.7212683490561798, 1.2479322492458014e-08}},
+                     folded);
+}
+
+TEST_CASE("bench_robust's cases on shared scans not bundled: the walk fallback on nefertiti and fandisk, no detour on demosthenes") {
+  if (test::skip_without_shared_meshes()) return;  // scans too large, or without a license, to bundle
+  check_walk_cases({
+      // a face whose three file normals all lean more than 100 degrees from it: a fold line
+      // where the chart degenerates (the walk goes on in the flat face's chart)
+      {test::shared_mesh("nefertiti-lowres.obj"), "e:30873,32270:0.79616820020860934", 89.686531500595152, 4498.5840627512916,
+       1.0081131686056397, true},
+      // Newton's iterates wandering round a vertex, as on spot
+      {test::shared_mesh("fandisk.obj"), "f:7660:0.13483736098784516,0.68574162457796106,0.17942101443419378", 156.02846366118123,
+       1.0871206788957999, 0.1489063514162266, false},
+  });
+  // The detour over folded normals on demosthenes (2026-12-22). Over the normals as they were
+  // (repair off) it is gone too: a foot along M-hat's swinging normal more than twice as far as
+  // the one-ring's nearest point gives way to that point (0.330 on M for 0.206 on M-hat before,
+  // 0.234 now).
+  check_detour_cases({{test::shared_mesh("demosthenes-low-res.obj"), "f:172:0.20368113955597122,0.66509181420793206,0.13122704623609671",
+                       350.50363649133755, 0.41335445055759945, 2.2647886595052304e-09}});
 }
 
 TEST_CASE("bad directions and options are errors, not paths") {

@@ -7,7 +7,10 @@
 
 namespace geotrace::test {
 
-std::string shared_mesh_folder() { return GEOTRACE_SHARED_MESHES; }
+std::string shared_mesh_folder() {
+  const char* folder = std::getenv("GEOTRACE_SHARED_MESHES");
+  return folder && *folder ? folder : GEOTRACE_SHARED_MESHES;
+}
 
 std::string shared_mesh(const std::string& name) { return shared_mesh_folder() + "/" + name; }
 
@@ -22,7 +25,7 @@ bool shared_meshes_required() {
 
 std::string missing_shared_meshes(const std::string& folder) {
   return "the shared mesh folder " + folder +
-         " does not exist (../shared/data/meshes beside the checkout, CMake's GEOTRACE_SHARED_MESHES)" +
+         " does not exist (../shared/data/meshes beside the checkout; CMake's or the environment's GEOTRACE_SHARED_MESHES)" +
          (shared_meshes_required() ? "; GEOTRACE_REQUIRE_SHARED=1 requires it" : "");
 }
 

@@ -14,7 +14,8 @@
 
 namespace geotrace::test {
 
-// The shared mesh folder as configured (GEOTRACE_SHARED_MESHES).
+// The shared mesh folder: the environment's GEOTRACE_SHARED_MESHES where set and not empty (so that
+// one build can run as a clone without the folder would), else CMake's.
 std::string shared_mesh_folder();
 // Path of a file in the shared mesh folder.
 std::string shared_mesh(const std::string& name);
