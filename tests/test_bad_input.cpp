@@ -1,7 +1,7 @@
 // Bad input, one checklist (issue 8): every kind of bad input, through the command line and
 // through the library API the command line calls.
 //
-// Command line: exit 1 for bad input, 2 for usage errors (README, "Command-line reference"),
+// Command line: exit 1 for bad input, 2 for usage errors (docs/cli.md, "Results, errors and exit codes"),
 // exactly one line on stderr, "geotrace: error: ..." (or "usage error") naming the problem,
 // nothing on stdout, and where --out was given nothing left in its folder (no output file, no
 // temporary). Library: the exception type (InputError, TopologyError) and a one-line message
