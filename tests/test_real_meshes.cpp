@@ -51,6 +51,16 @@ const Asset assets[] = {
     {"sphere.obj", 642, 1280, 2, 0, true},
 };
 
+// A mesh's counts and topology against its row of the table.
+void check_topology(const Asset& a, const MeshStats& s) {
+  CHECK(s.vertices == a.vertices);
+  CHECK(s.faces == a.triangles);
+  CHECK(s.euler_characteristic == a.chi);
+  CHECK(s.boundary_loops == a.boundary_loops);
+  CHECK(s.orientable == a.orientable);
+  CHECK(s.components.size() == 1);
+}
+
 }  // namespace
 
 TEST_CASE("real meshes: counts, Euler characteristic, boundary loops, orientability, invariants, and the teapot once split") {
@@ -59,12 +69,7 @@ TEST_CASE("real meshes: counts, Euler characteristic, boundary loops, orientabil
     CAPTURE(a.file);
     const Model model = load_model(test::shared_mesh(a.file));  // validates every invariant
     const MeshStats s = compute_stats(model.mesh());
-    CHECK(s.vertices == a.vertices);
-    CHECK(s.faces == a.triangles);
-    CHECK(s.euler_characteristic == a.chi);
-    CHECK(s.boundary_loops == a.boundary_loops);
-    CHECK(s.orientable == a.orientable);
-    CHECK(s.components.size() == 1);
+    check_topology(a, s);
     CHECK(model.report().unreferenced_vertices == a.unreferenced);
     CHECK(model.report().vertices_split == 0);
     CHECK(model.normals().corner_count() == 3 * s.faces);
@@ -95,14 +100,7 @@ TEST_CASE("the meshes bundled in the repository are the shared assets, with thei
     const Asset* row = std::find_if(std::begin(assets), std::end(assets), [&](const Asset& x) { return file == x.file; });
     REQUIRE(row != std::end(assets));
     const Asset& a = *row;
-    const Model model = load_model(path);
-    const MeshStats s = compute_stats(model.mesh());
-    CHECK(s.vertices == a.vertices);
-    CHECK(s.faces == a.triangles);
-    CHECK(s.euler_characteristic == a.chi);
-    CHECK(s.boundary_loops == a.boundary_loops);
-    CHECK(s.orientable == a.orientable);
-    CHECK(s.components.size() == 1);
+    check_topology(a, compute_stats(load_model(path).mesh()));
   }
 }
 
