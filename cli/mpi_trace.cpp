@@ -181,9 +181,7 @@ struct TextTarget {
 
   TextTarget(const std::string& path, const char* role) : given(path) {
     const std::string pid = std::to_string(mpi::root_pid());
-    std::error_code ec;
-    const fs::file_status status = fs::status(path, ec);
-    copied = path.empty() || (fs::exists(status) && !fs::is_regular_file(status) && !fs::is_directory(status));
+    copied = path.empty() || written_in_place(path);
     if (copied) {
       temp = fs::path(".geotrace-" + std::string(role) + ".tmp" + pid);
     } else {
@@ -686,8 +684,8 @@ class Shard {
         bases_[b] += size;
       }
       jobs_written_ += rec[1];
+      points_before_ += rec[2 + layout_.written()];  // for_each_claim numbers from its value on entry
     });
-    for (std::size_t s = 0; s < window_claims_; ++s) points_before_ += win.got[slot(s) + 2 + layout_.written()];
     for (Claim& c : claims_)
       if (window_of(c.number) == win.index) give_back(std::move(c.bytes));
     std::erase_if(claims_, [&](const Claim& c) { return window_of(c.number) == win.index; });

@@ -6,12 +6,10 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <numbers>
 #include <sstream>
 
 namespace geotrace::test {
@@ -35,26 +33,6 @@ bool skip_without_shared_meshes() {
 }
 
 std::string test_mesh(const std::string& name) { return std::string(GEOTRACE_TEST_DATA_DIR) + "/" + name; }
-
-TriangleSoup moebius_strip(int n, int rows, double w) {
-  TriangleSoup soup;
-  soup.source = "moebius";
-  for (int i = 0; i < n; ++i) {
-    const double u = 2.0 * std::numbers::pi * i / n;
-    const Vec3 centre{std::cos(u), std::sin(u), 0.0};
-    const Vec3 across{std::cos(u / 2) * std::cos(u), std::cos(u / 2) * std::sin(u), std::sin(u / 2)};
-    for (int j = 0; j <= rows; ++j) soup.positions.push_back(centre + (-w + 2.0 * w * j / rows) * across);
-  }
-  auto id = [&](int i, int j) {  // column n is column 0 upside down
-    return i < n ? std::uint32_t(i * (rows + 1) + j) : std::uint32_t(rows - j);
-  };
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < rows; ++j) {
-      soup.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      soup.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
-  return soup;
-}
 
 std::string temp_dir() {
   static std::atomic<int> counter{0};

@@ -19,9 +19,6 @@ bool skip_without_shared_meshes();
 // (open: the wrist cut), moebius.obj (a real quad Moebius strip), wingnut.obj (creases, 0.6 degree
 // triangles, wild fitted normals), bob_small.ply (binary PLY, genus 1).
 std::string test_mesh(const std::string& name);
-// A Moebius strip of `rows` rows of quads across its width 2 w, `n` columns around a unit circle,
-// the last column joined to the first upside down: (rows + 1) n vertices, 2 rows n triangles.
-TriangleSoup moebius_strip(int n, int rows, double w);
 // Writes `content` to a fresh file under the test temp folder and returns its path.
 std::string write_temp(const std::string& name, const std::string& content);
 // A fresh, empty temp folder.

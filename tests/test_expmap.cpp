@@ -492,7 +492,7 @@ TEST_CASE("on a Moebius strip theta stays continuous along the rays across the t
   // Where the strip's faces flip orientation, the rays carry their normals on continuously, so
   // uv of neighbouring vertices are as far apart as the vertices (a flip of theta across the seam
   // would mirror one side: jumps of the order of rho).
-  const Model m = make_model(test::moebius_strip(64, 6, 0.4));
+  const Model m = make_model(make_moebius(64, 0.4, 6));
   const HalfedgeMesh& mesh = m.mesh();
   const double h = mean_edge(m);
   REQUIRE(mesh.twisted_edge_count() > 0);

@@ -214,7 +214,7 @@ TEST_CASE("PNG1 patches are G1 across every interior edge, plain PN patches are 
   torus.corner_normals.clear();
   check_g1({file_case(test::bundled_mesh("spot_low_resolution.obj"), 0, 0, 1), file_case(test::test_mesh("hand_lowres.obj"), 0, 0, 2),
             file_case(test::test_mesh("moebius.obj")), file_case(test::test_mesh("bob_small.ply")),
-            soup_case("moebius_strip(80, 3, 0.6)", test::moebius_strip(80, 3, 0.6)), soup_case("torus", torus),
+            soup_case("make_moebius(80, 0.6, 3)", make_moebius(80, 0.6, 3)), soup_case("torus", torus),
             soup_case("sphere, a turned normal", sphere_with_a_turned_normal(), 1, 2, 1)});
   const Model klein = model_of(make_klein_bottle(60, 24), NormalSource::voronoi);
   const Png1Surface ks(klein.mesh(), klein.normals());

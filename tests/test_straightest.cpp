@@ -481,7 +481,7 @@ TEST_CASE("straightest: long paths on Moebius strips and Klein bottles end valid
   // In place of the shared vcglib strips (GPL, not bundled): 80 triangles with every vertex on
   // the boundary, as moebius.ply, but skinnier; 80 columns of 3 rows, as moebius_big.ply.
   models.push_back(model_of(make_moebius(40, 0.6)));
-  models.push_back(model_of(test::moebius_strip(80, 3, 0.6)));
+  models.push_back(model_of(make_moebius(80, 0.6, 3)));
   models.push_back(model_of(make_folded_moebius(5)));
   models.push_back(model_of(make_klein_bottle(24, 12)));
   models.push_back(model_of(make_klein_bottle(9, 5)));

@@ -261,7 +261,7 @@ TEST_CASE("Moebius strips and Klein bottles: long paths in all directions stay v
   // The bundled quad strip, and 80 columns of 3 rows in place of the shared moebius_big.ply (GPL,
   // not bundled).
   CHECK(random_traces(load_model(test::test_mesh("moebius.obj")), 60, 5.0, 0.25, 2) == 0);
-  CHECK(random_traces(make_model(test::moebius_strip(80, 3, 0.6)), 60, 5.0, 0.25, 2) == 0);
+  CHECK(random_traces(make_model(make_moebius(80, 0.6, 3)), 60, 5.0, 0.25, 2) == 0);
   const Model klein = make_model(make_klein_bottle(60, 24));
   CHECK(random_traces(klein, 60, 3.0, 0.25, 3) == 0);
   // The automatic step's events cross twisted edges (and the strip's boundary) as well.

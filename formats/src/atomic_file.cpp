@@ -53,14 +53,16 @@ fs::path temporary_path(const std::string& path, long pid) { return temp_sibling
 
 fs::path replaced_path(const std::string& path) { return named_target(path); }
 
+bool written_in_place(const std::string& path) {
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  return fs::exists(status) && !fs::is_regular_file(status) && !fs::is_directory(status);
+}
+
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
   fs::path target(path);
   if (fs::is_directory(target)) throw InputError(path + ": is a directory");
-  std::error_code status_error;
-  const fs::file_status status = fs::status(target, status_error);
-  if (fs::exists(status) && !fs::is_regular_file(status)) {
-    // A device, FIFO or socket (/dev/stdout, /dev/null): written in place. Renaming a temporary
-    // over it would replace the device node itself.
+  if (written_in_place(path)) {
     std::ofstream out(target, std::ios::binary);
     if (!out) throw InputError(path + ": cannot write (" + std::string(std::strerror(errno)) + ")");
     write(out);

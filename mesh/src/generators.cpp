@@ -149,22 +149,19 @@ TriangleSoup make_disc(int rings, int sectors) {
   return s;
 }
 
-TriangleSoup make_moebius(int n, double w) {
+TriangleSoup make_moebius(int n, double w, int rows) {
   TriangleSoup s;
   s.source = "moebius(" + std::to_string(n) + ")";
   for (int i = 0; i < n; ++i) {
     const double u = 2 * pi * i / n;
     const Vec3 centre{std::cos(u), std::sin(u), 0};
     const Vec3 across{std::cos(u / 2) * std::cos(u), std::cos(u / 2) * std::sin(u), std::sin(u / 2)};
-    s.positions.push_back(centre - w * across);
-    s.positions.push_back(centre + w * across);
+    for (int j = 0; j <= rows; ++j) s.positions.push_back(centre + (-w + 2.0 * w * j / rows) * across);
   }
-  for (int i = 0; i < n; ++i) {
-    const auto a = std::uint32_t(2 * i), b = a + 1;
-    // After a full turn the strip's sides have swapped: column n is column 0 upside down.
-    const std::uint32_t c = i + 1 < n ? std::uint32_t(2 * (i + 1)) : 1u, d = i + 1 < n ? c + 1 : 0u;
-    add_quad(s, a, c, d, b);
-  }
+  // After a full turn the strip's sides have swapped: column n is column 0 upside down.
+  const auto id = [&](int i, int j) { return std::uint32_t(i < n ? i * (rows + 1) + j : rows - j); };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < rows; ++j) add_quad(s, id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
   return s;
 }
 

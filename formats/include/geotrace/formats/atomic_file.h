@@ -17,6 +17,9 @@ void write_file_atomically(const std::string& path, const std::function<void(std
 // The temporary name write_file_atomically and AtomicFolder give `path` in the process `pid`:
 // what another process removes when that one is killed (geotrace trace under MPI).
 std::filesystem::path temporary_path(const std::string& path, long pid);
+// A device, FIFO or socket (/dev/stdout, /dev/null), which write_file_atomically writes in place:
+// renaming a temporary over it would replace the device node itself.
+bool written_in_place(const std::string& path);
 // The file write_file_atomically replaces for `path`: the one its symbolic links name.
 std::filesystem::path replaced_path(const std::string& path);
 

@@ -78,7 +78,6 @@ class NpyWriter {
     std::size_t rows_at = 0;
   };
   static std::vector<FileSlot> file_slots(const std::filesystem::path& folder, const OutputInfo& info);
-  const AtomicFolder& folder() const { return folder_; }
   void finish_written(std::size_t paths, std::size_t points);
 
  private:

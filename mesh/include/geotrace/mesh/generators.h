@@ -20,8 +20,9 @@ TriangleSoup make_ellipsoid(int nu, int nv, double a, double b, double c);
 TriangleSoup make_hyperboloid(int nu, int nv, double a, double c);
 // Flat unit disc in the z = 0 plane: a centre vertex, `rings` rings of `sectors` vertices.
 TriangleSoup make_disc(int rings, int sectors);
-// Moebius strip of half-width w around a circle of radius 1: 2 x n vertices, 2n triangles.
-TriangleSoup make_moebius(int n, double half_width);
+// Moebius strip of half-width w around a circle of radius 1, n columns of `rows` quads across:
+// (rows + 1) x n vertices, 2 rows n triangles; the last column joins the first upside down.
+TriangleSoup make_moebius(int n, double half_width, int rows = 1);
 // Klein bottle, figure-8 immersion on an nu x nv grid, glued (u + 2 pi, v) ~ (u, -v).
 TriangleSoup make_klein_bottle(int nu, int nv);
 // Real projective plane: the hemi-icosahedron (6 vertices, 10 faces, chi 1).
