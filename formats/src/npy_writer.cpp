@@ -75,6 +75,14 @@ struct NpyWriter::File {
   std::ofstream out;
 };
 
+std::vector<NpyArrayInfo> npy_arrays() {
+  std::vector<NpyArrayInfo> arrays;
+  for (const ArraySpec& a : kArrays)
+    arrays.push_back({a.name, a.descr, a.rows == Rows::point ? "point" : a.rows == Rows::path ? "path" : "path+1",
+                      a.meaning});
+  return arrays;
+}
+
 std::string npy_header(const std::string& descr, const std::vector<std::size_t>& shape, std::size_t size) {
   std::string dims;  // "N," for one dimension (a Python tuple), else "N, 3"
   for (std::size_t i = 0; i < shape.size(); ++i) dims += (i > 0 ? ", " : "") + std::to_string(shape[i]);

@@ -12,6 +12,7 @@ import shutil
 
 import numpy as np
 
+from . import _geotrace
 from ._geotrace import InputError
 from ._paths import Paths
 
@@ -20,33 +21,15 @@ FORMAT = "geotrace npy"
 VERSION = 1
 MESSAGES = "messages.jsonl"
 
-# name: (dtype, rows, meaning). The program's files with its dtypes and meanings (kArrays in
-# formats/src/npy_writer.cpp, in its order), then the three of Paths only. rows: "point",
-# "path" or "path+1".
-ARRAYS = {
-    "points": ("<f8", "point", "the point on the mesh M"),
-    "surface_points": ("<f8", "point", "the point on the smooth surface M-hat (png1 only)"),
-    "faces": ("<u4", "point", "the face of the point"),
-    "bary": ("<f8", "point", "its barycentric coordinates in that face"),
-    "crossing": ("|b1", "point", "an inserted edge or vertex crossing, not a step of the method"),
-    "offsets": ("<i8", "path+1", "path i's points are rows offsets[i]:offsets[i+1]"),
-    "seed": ("<i8", "path", "index of the path's seed"),
-    "direction": ("<i8", "path", "index of its direction for that seed"),
-    "direction_xyz": ("<f8", "path", "the unit tangent it started with"),
-    "termination": ("|u1", "path", "how it ended: termination_codes"),
-    "length_mesh": ("<f8", "path", "length of the polyline on M"),
-    "length_surface": ("<f8", "path", "arc length travelled on M-hat"),
-    "steps": ("<i8", "path", "integration steps (png1) or faces crossed (straightest)"),
-    "fallback_steps": ("<i8", "path", "png1 steps taken as a walk along the tangent"),
-    "end_tangent": ("<f8", "path", "the unit tangent at its last point"),
-    "end_normal": ("<f8", "path", "the unit surface normal there, carried continuously from the start"),
-    "end_surface_face": ("<u4", "path", "the end as a start point: its face (png1: of the M-hat point)"),
-    "end_surface_bary": ("<f8", "path", "the end as a start point: its barycentrics in that face"),
-    "tangents": ("<f8", "point", "the unit tangent at the point (--tangents only)"),
+# name: (dtype, rows, meaning). The program's files with its dtypes and meanings, in its order
+# (formats/src/npy_writer.cpp's table, through the extension), then the three of Paths only.
+# rows: "point", "path" or "path+1".
+ARRAYS = {name: (dtype, rows, meaning) for name, dtype, rows, meaning in _geotrace.npy_arrays()}
+ARRAYS.update({
     "start_tangent": ("<f8", "path", "the direction it set off in (Paths.start_tangent)"),
     "start_normal": ("<f8", "path", "the unit surface normal at the start (Paths.start_normal)"),
     "lengths": ("<f8", "path", "the arc length asked for (Paths.lengths)"),
-}
+})
 # Paths keeps its point and path ids as int64; the folder as the program writes them.
 _AS_INT64 = ("faces", "end_surface_face")
 

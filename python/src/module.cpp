@@ -20,6 +20,7 @@
 #include "geotrace/engine/expmap.h"
 #include "geotrace/engine/trace.h"
 #include "geotrace/formats/info.h"
+#include "geotrace/formats/npy_writer.h"
 #include "geotrace/geotrace.h"
 #include "geotrace/version.h"
 #include "paths.h"
@@ -407,6 +408,13 @@ PYBIND11_MODULE(_geotrace, m) {
   namespace py = pybind11;
   m.doc() = "geotrace's C++ core; import geotrace for the documented API";
   m.attr("__version__") = GEOTRACE_VERSION_STRING;
+  // The npy folder's arrays as the program writes them: (name, dtype, rows, meaning), in order.
+  m.def("npy_arrays", [] {
+    py::list arrays;
+    for (const geotrace::NpyArrayInfo& a : geotrace::npy_arrays())
+      arrays.append(py::make_tuple(a.name, a.descr, a.rows, a.meaning));
+    return arrays;
+  });
   static py::exception<geotrace::InputError> input_error(m, "InputError", PyExc_ValueError);
   static py::exception<geotrace::TopologyError> topology_error(m, "TopologyError", PyExc_ValueError);
   input_error.attr("__module__") = "geotrace";

@@ -92,6 +92,14 @@ class NpyWriter {
   std::size_t paths_ = 0, points_ = 0;
 };
 
+// The folder's arrays, in the table's order (npy_writer.cpp), for writers of the same layout in
+// other languages (the Python package's shards, python/geotrace/_npy.py): the file's name without
+// ".npy", numpy's type string, its rows ("point", "path" or "path+1") and what it holds.
+struct NpyArrayInfo {
+  const char *name, *descr, *rows, *meaning;
+};
+std::vector<NpyArrayInfo> npy_arrays();
+
 // The NPY 1.0 header of a C-order array: magic, version, then the dict padded with spaces to
 // `size` bytes (a multiple of 64) ending in '\n'. `descr` is numpy's type string ("<f8").
 std::string npy_header(const std::string& descr, const std::vector<std::size_t>& shape, std::size_t size);
